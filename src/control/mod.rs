@@ -1,0 +1,1 @@
+//! Control laws and reference trajectories, free of any FMI concern.

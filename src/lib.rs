@@ -1,0 +1,13 @@
+//! flexjoint-fmu: a flexible-joint manipulator, its controllers and a
+//! reference trajectory, exported as FMI 2.0 co-simulation FMUs.
+//!
+//! Layers, from the science to the interface:
+//! - [`physics`]: the plant's equations of motion and the integrator;
+//! - [`control`]: the control laws and the reference trajectories;
+//! - [`fmi2`]: a general FMI 2.0 co-simulation exporter that knows nothing
+//!   of flexible joints (variables, XML, state machine, C API);
+//! - [`models`]: one adapter per FMU that declares its variables and binds
+//!   them to the physics or control code.
+
+pub mod physics;
+pub mod control;

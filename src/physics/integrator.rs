@@ -1,0 +1,139 @@
+//! Fixed-step classical Runge-Kutta (RK4) over one communication step.
+//!
+//! A communication step of length h is split into n = ceil(h / max_step)
+//! equal sub-steps, so the integrator always lands exactly on t + h, for any
+//! h, without a shortened last step. The inputs are held constant over the
+//! step (zero-order hold), so the right-hand side is smooth inside the step
+//! and RK4 keeps its fourth order. RK4 was chosen over an adaptive method
+//! because its cost per step is fixed and small (4 evaluations per sub-step)
+//! and its error at the default sub-step is far below what the tests demand
+//! (see `BENCHMARKS.md` and the order-of-convergence test).
+
+use super::plant::State;
+
+/// Why a step could not be taken. The caller's state is left untouched.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// h was not a positive finite number.
+    InvalidStepSize(f64),
+    /// The solution left the finite numbers (inputs far too large).
+    NonFiniteState,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::InvalidStepSize(h) => write!(f, "step size {h} is not a positive finite number"),
+            StepError::NonFiniteState => write!(f, "the state became non-finite during the step"),
+        }
+    }
+}
+
+/// The RK4 integrator with its largest allowed sub-step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rk4 {
+    pub max_step: f64,
+}
+
+impl Rk4 {
+    /// Number of equal sub-steps used for a step of length `h`.
+    pub fn substeps(&self, h: f64) -> u64 {
+        // The small relative slack keeps h = 1 ms with max_step = 1 ms at one
+        // sub-step despite rounding in h.
+        ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0) as u64
+    }
+
+    /// Advances `x` by `h` under the autonomous right-hand side `f`.
+    /// On error `x` is unchanged.
+    pub fn step(&self, x: &mut State, h: f64, f: impl Fn(&State) -> State) -> Result<(), StepError> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(StepError::InvalidStepSize(h));
+        }
+        let n = self.substeps(h);
+        let dt = h / n as f64;
+        let mut y = *x;
+        for _ in 0..n {
+            y = rk4_substep(&y, dt, &f);
+        }
+        if y.iter().all(|v| v.is_finite()) {
+            *x = y;
+            Ok(())
+        } else {
+            Err(StepError::NonFiniteState)
+        }
+    }
+}
+
+#[inline]
+fn rk4_substep(y: &State, dt: f64, f: &impl Fn(&State) -> State) -> State {
+    let along = |k: &State, c: f64| -> State { std::array::from_fn(|i| y[i] + c * k[i]) };
+    let k1 = f(y);
+    let k2 = f(&along(&k1, 0.5 * dt));
+    let k3 = f(&along(&k2, 0.5 * dt));
+    let k4 = f(&along(&k3, dt));
+    std::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::FlexibleJointParams;
+
+    /// Integrates the free paper case from x0 over `duration` in steps of `h`.
+    fn free_paper_case(h: f64, duration: f64, max_step: f64) -> State {
+        let p = FlexibleJointParams::PAPER;
+        let solver = Rk4 { max_step };
+        let mut x = [0.3, 0.5, 0.3, 0.5];
+        let steps = (duration / h).round() as usize;
+        for _ in 0..steps {
+            solver.step(&mut x, h, |s| p.derivative(s, 0.0, 0.0)).unwrap();
+        }
+        x
+    }
+
+    #[test]
+    fn order_of_convergence_is_four() {
+        // Halving the step must divide the error by about 2^4 = 16. The
+        // reference is the same scheme at a much finer step.
+        let reference = free_paper_case(1e-4, 2.0, 1e-4 / 8.0);
+        let error = |h: f64| (free_paper_case(h, 2.0, h)[0] - reference[0]).abs();
+        let (e1, e2, e3) = (error(0.02), error(0.01), error(0.005));
+        let order_a = (e1 / e2).log2();
+        let order_b = (e2 / e3).log2();
+        println!("RK4 errors {e1:.3e} {e2:.3e} {e3:.3e}, observed orders {order_a:.3} {order_b:.3}");
+        assert!((order_a - 4.0).abs() < 0.15 && (order_b - 4.0).abs() < 0.15, "orders {order_a} {order_b}");
+    }
+
+    #[test]
+    fn lands_exactly_on_the_step_end_with_substeps() {
+        let solver = Rk4 { max_step: 1e-3 };
+        assert_eq!(solver.substeps(1e-3), 1);
+        assert_eq!(solver.substeps(0.0025), 3);
+        assert_eq!(solver.substeps(1e-5), 1);
+        // x' = 1 integrates exactly: the end time is what was asked.
+        let mut x = [0.0; 4];
+        solver.step(&mut x, 0.0025, |_| [1.0, 0.0, 0.0, 0.0]).unwrap();
+        assert!((x[0] - 0.0025).abs() < 1e-18);
+    }
+
+    #[test]
+    fn refuses_bad_steps_and_keeps_the_state() {
+        let solver = Rk4 { max_step: 1e-3 };
+        let mut x = [1.0, 2.0, 3.0, 4.0];
+        for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(matches!(solver.step(&mut x, h, |s| *s), Err(StepError::InvalidStepSize(_))));
+        }
+        assert_eq!(solver.step(&mut x, 1e-3, |_| [f64::INFINITY; 4]), Err(StepError::NonFiniteState));
+        assert_eq!(x, [1.0, 2.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn free_motion_conserves_energy() {
+        let p = FlexibleJointParams::PAPER;
+        let x0 = [0.3, 0.5, 0.3, 0.5];
+        let x = free_paper_case(1e-3, 10.0, 1e-3);
+        let drift = ((p.energy(&x) - p.energy(&x0)) / p.energy(&x0)).abs();
+        println!("relative energy drift over 10 s at h = 1 ms: {drift:.3e}");
+        assert!(drift < 1e-9, "drift {drift}");
+    }
+}

@@ -1,0 +1,160 @@
+//! The single flexible joint of eq. (6) of the paper (see `DERIVATION.md` §0):
+//!
+//! ```text
+//! x1' = x2
+//! x2' = -(m g l / I) sin x1 - (k / I)(x1 - x3) + tau_ext / I
+//! x3' = x4
+//! x4' =  (k / J)(x1 - x3) + tau / J
+//! ```
+//!
+//! x1 = q1 is the link angle, x3 = q2 the motor angle. The link hangs: its
+//! potential energy is m g l (1 - cos q1), which is what gives the
+//! `+ m g l sin q1` restoring term. `tau_ext` is an external disturbance
+//! torque acting on the link (zero in the paper).
+
+/// State vector x = [q1, q1', q2, q2'] in rad and rad/s.
+pub type State = [f64; 4];
+/// Time derivative of [`State`].
+pub type StateDerivative = [f64; 4];
+
+/// Physical parameters of the joint (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlexibleJointParams {
+    /// Link mass, kg.
+    pub m: f64,
+    /// Distance from the joint axis to the link's centre of mass, m.
+    pub l: f64,
+    /// Gravitational acceleration, m/s^2.
+    pub g: f64,
+    /// Link inertia about the joint axis, kg m^2.
+    pub link_inertia: f64,
+    /// Motor (rotor) inertia, kg m^2.
+    pub motor_inertia: f64,
+    /// Torsional stiffness of the joint, N m / rad.
+    pub stiffness: f64,
+}
+
+impl FlexibleJointParams {
+    /// Table 1 of the paper.
+    pub const PAPER: Self = Self {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+        link_inertia: 1.0,
+        motor_inertia: 1.0,
+        stiffness: 50.0,
+    };
+
+    /// Gravity coefficient a = m g l / I (1/s^2).
+    pub fn gravity_coefficient(&self) -> f64 {
+        self.m * self.g * self.l / self.link_inertia
+    }
+
+    /// Spring coefficient b = k / I (1/s^2), which is also d f1 / d x3.
+    pub fn spring_coefficient(&self) -> f64 {
+        self.stiffness / self.link_inertia
+    }
+
+    /// Link acceleration f1(x1, x3) without disturbance.
+    pub fn link_acceleration(&self, q1: f64, q2: f64) -> f64 {
+        -self.gravity_coefficient() * q1.sin() - self.spring_coefficient() * (q1 - q2)
+    }
+
+    /// Right-hand side of the equations of motion for the given torques.
+    #[inline]
+    pub fn derivative(&self, x: &State, tau: f64, tau_ext: f64) -> StateDerivative {
+        let spring_torque = self.stiffness * (x[0] - x[2]);
+        let gravity_torque = self.m * self.g * self.l * x[0].sin();
+        [
+            x[1],
+            (-gravity_torque - spring_torque + tau_ext) / self.link_inertia,
+            x[3],
+            (spring_torque + tau) / self.motor_inertia,
+        ]
+    }
+
+    /// Total mechanical energy (J): kinetic energy of link and motor, spring
+    /// energy, and the link's potential energy measured from hanging at rest.
+    /// Conserved when both torques are zero.
+    pub fn energy(&self, x: &State) -> f64 {
+        let kinetic = 0.5 * self.link_inertia * x[1] * x[1] + 0.5 * self.motor_inertia * x[3] * x[3];
+        let spring = 0.5 * self.stiffness * (x[0] - x[2]) * (x[0] - x[2]);
+        let gravity = self.m * self.g * self.l * (1.0 - x[0].cos());
+        kinetic + spring + gravity
+    }
+
+    /// Angular frequency (rad/s) of the free joint's elastic mode for small
+    /// motion without gravity: the link and motor swing against the spring.
+    pub fn elastic_mode_frequency(&self) -> f64 {
+        (self.stiffness * (1.0 / self.link_inertia + 1.0 / self.motor_inertia)).sqrt()
+    }
+
+    /// Checks the physical admissibility of the parameters, naming the first
+    /// offending one together with its valid range.
+    pub fn validate(&self) -> Result<(), String> {
+        let checks: [(&str, f64, bool, &str); 6] = [
+            ("m", self.m, self.m >= 0.0, ">= 0"),
+            ("l", self.l, self.l >= 0.0, ">= 0"),
+            ("g", self.g, self.g >= 0.0, ">= 0"),
+            ("I", self.link_inertia, self.link_inertia > 0.0, "> 0"),
+            ("J", self.motor_inertia, self.motor_inertia > 0.0, "> 0"),
+            ("k", self.stiffness, self.stiffness > 0.0, "> 0"),
+        ];
+        for (name, value, ok, range) in checks {
+            if !(ok && value.is_finite()) {
+                return Err(format!("parameter {name} = {value} is invalid: it must be finite and {range}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for FlexibleJointParams {
+    fn default() -> Self {
+        Self::PAPER
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivative_matches_equation_six() {
+        let p = FlexibleJointParams::PAPER;
+        let x = [0.3, 0.5, -0.2, 0.7];
+        let d = p.derivative(&x, 2.0, 0.0);
+        assert_eq!(d[0], 0.5);
+        assert!((d[1] - (-9.81 * 0.3f64.sin() - 50.0 * 0.5)).abs() < 1e-14);
+        assert_eq!(d[2], 0.7);
+        assert!((d[3] - (50.0 * 0.5 + 2.0)).abs() < 1e-14);
+        assert!((d[1] - p.link_acceleration(x[0], x[2])).abs() < 1e-14);
+    }
+
+    #[test]
+    fn energy_rate_is_the_power_of_the_torques() {
+        // dE/dt = tau * q2' + tau_ext * q1' along any trajectory.
+        let p = FlexibleJointParams { m: 1.3, l: 0.7, g: 9.81, link_inertia: 0.8, motor_inertia: 1.4, stiffness: 35.0 };
+        let x = [0.4, -0.3, 0.1, 0.9];
+        let (tau, tau_ext) = (1.5, -0.4);
+        let d = p.derivative(&x, tau, tau_ext);
+        let eps = 1e-6;
+        let plus = p.energy(&std::array::from_fn(|i| x[i] + eps * d[i]));
+        let minus = p.energy(&std::array::from_fn(|i| x[i] - eps * d[i]));
+        let rate = (plus - minus) / (2.0 * eps);
+        assert!((rate - (tau * x[3] + tau_ext * x[1])).abs() < 1e-7, "rate {rate}");
+    }
+
+    #[test]
+    fn validation_names_the_parameter_and_its_range() {
+        let mut p = FlexibleJointParams::PAPER;
+        assert!(p.validate().is_ok());
+        p.stiffness = 0.0;
+        let msg = p.validate().unwrap_err();
+        assert!(msg.contains("k = 0") && msg.contains("> 0"), "{msg}");
+        p = FlexibleJointParams { g: -1.0, ..FlexibleJointParams::PAPER };
+        assert!(p.validate().unwrap_err().contains("g = -1"));
+        p = FlexibleJointParams { link_inertia: f64::NAN, ..FlexibleJointParams::PAPER };
+        assert!(p.validate().unwrap_err().contains("I = NaN"));
+    }
+}
