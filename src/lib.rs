@@ -11,3 +11,11 @@
 
 pub mod physics;
 pub mod control;
+pub mod fmi2;
+pub mod models;
+
+/// The models this library exports, for the FMI layer's `fmi2Instantiate`
+/// and for the packager.
+pub fn registry() -> &'static [&'static fmi2::ModelSpec] {
+    models::ALL
+}

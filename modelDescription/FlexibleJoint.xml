@@ -1,0 +1,105 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{c3b46267-9b19-1566-eaca-36d9ed4bcf4a}" description="Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Calls refused or failed with fmi2Error or fmi2Fatal, with the reason"/>
+    <Category name="logStatusWarning" description="Calls that succeeded with fmi2Warning, with the reason"/>
+    <Category name="logStatusDiscard" description="Steps discarded with fmi2Discard, with the reason"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments (verbose)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- Index 1 -->
+    <ScalarVariable name="q1" valueReference="0" description="Link angle q1 (x1); its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- Index 2 -->
+    <ScalarVariable name="dq1" valueReference="1" description="Link angular velocity dq1/dt (x2); its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- Index 3 -->
+    <ScalarVariable name="q2" valueReference="2" description="Motor angle q2 (x3); its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- Index 4 -->
+    <ScalarVariable name="dq2" valueReference="3" description="Motor angular velocity dq2/dt (x4); its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- Index 5 -->
+    <ScalarVariable name="tau" valueReference="4" description="Motor torque applied to the motor shaft, held over each step" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <!-- Index 6 -->
+    <ScalarVariable name="tau_ext" valueReference="5" description="External disturbance torque on the link, held over each step" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <!-- Index 7 -->
+    <ScalarVariable name="m" valueReference="6" description="Link mass" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="kg" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- Index 8 -->
+    <ScalarVariable name="l" valueReference="7" description="Distance from the joint axis to the link&apos;s centre of mass" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- Index 9 -->
+    <ScalarVariable name="g" valueReference="8" description="Gravitational acceleration" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <!-- Index 10 -->
+    <ScalarVariable name="I" valueReference="9" description="Link inertia about the joint axis (valid: &gt; 0)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="kg.m2" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- Index 11 -->
+    <ScalarVariable name="J" valueReference="10" description="Motor rotor inertia (valid: &gt; 0)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="kg.m2" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- Index 12 -->
+    <ScalarVariable name="k" valueReference="11" description="Torsional stiffness of the joint (valid: &gt; 0)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m/rad" min="0" start="50"/>
+    </ScalarVariable>
+    <!-- Index 13 -->
+    <ScalarVariable name="max_step" valueReference="12" description="Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this (valid: in (0, 1])" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="s" displayUnit="ms" min="0" max="1" start="0.001"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="1" dependencies=""/>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>

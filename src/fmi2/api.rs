@@ -1,0 +1,561 @@
+//! The exported FMI 2.0 co-simulation C API.
+//!
+//! Each function turns its raw arguments into safe values (refusing NULL
+//! pointers and foreign instance pointers), asks the state machine whether
+//! the call is allowed, and runs the body under `catch_unwind`, so that no
+//! panic ever crosses into the host: a panic is logged and answered with
+//! `fmi2Fatal`. Which model an instance runs is chosen by the GUID that the
+//! host passes to `fmi2Instantiate`, from `crate::registry()`.
+#![allow(non_snake_case)]
+
+use super::instance::{Incoming, Instance, Logger, Outgoing, INSTANCE_MAGIC};
+use super::state::Function;
+use super::types::*;
+use super::xml;
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
+
+/// The instance behind `c`, or `None` for NULL or a pointer that does not
+/// carry the instance marker.
+///
+/// # Safety
+/// `c` must be NULL or point to readable memory of at least an `Instance`
+/// (hosts pass back what `fmi2Instantiate` returned).
+unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    let instance = c as *mut Instance;
+    if instance.is_null() || unsafe { (*instance).magic } != INSTANCE_MAGIC {
+        return None;
+    }
+    Some(unsafe { &mut *instance })
+}
+
+/// Runs `body` for the instance `c` once the state machine allows
+/// `function`, turning a panic into `fmi2Fatal`.
+///
+/// # Safety
+/// As for [`instance`].
+unsafe fn call(c: fmi2Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+    // SAFETY: see `instance`; the host passes what we returned.
+    let Some(instance) = (unsafe { instance(c) }) else {
+        // No instance, hence no logger to explain it to.
+        return fmi2Error;
+    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| match instance.admit(function) {
+        Ok(()) => body(&mut *instance),
+        Err(status) => status,
+    }));
+    match outcome {
+        Ok(status) => status,
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic".to_string());
+            // SAFETY: as above; the borrow inside the closure has ended.
+            match unsafe { self::instance(c) } {
+                Some(instance) => instance.fatal(function, &what),
+                None => fmi2Status::fmi2Fatal,
+            }
+        }
+    }
+}
+
+/// A slice from a C array; `None` if it is NULL while `n > 0`.
+///
+/// # Safety
+/// A non-NULL `data` must point to `n` valid elements.
+unsafe fn array<'a, T>(data: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if data.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts(data, n) })
+    }
+}
+
+/// A mutable slice from a C array; `None` if it is NULL while `n > 0`.
+///
+/// # Safety
+/// A non-NULL `data` must point to `n` writable elements.
+unsafe fn array_mut<'a, T>(data: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if data.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts_mut(data, n) })
+    }
+}
+
+fn null_argument(instance: &Instance, function: Function, name: &str) -> fmi2Status {
+    instance.error(function, &format!("argument {name} is NULL"))
+}
+
+// ---------------------------------------------------------------------------
+// Inquiry, creation and destruction
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// Pointer arguments must be NULL or valid as the FMI 2.0 standard states.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let _ = (fmuResourceLocation, visible); // no resources, no GUI
+    let outcome = catch_unwind(|| {
+        // Without callbacks or a logger there is no way to report anything,
+        // so the instance is refused.
+        let functions = unsafe { functions.as_ref() }?;
+        let logger = Logger { callback: functions.logger?, environment: functions.componentEnvironment };
+        let text = |p: fmi2String| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
+        let name = text(instanceName).unwrap_or_default();
+        let c_name = CString::new(name.clone()).unwrap_or_default();
+        let refuse = |message: String| {
+            logger.send(&c_name, fmi2Error, super::logging::LogCategory::Error, &format!("fmi2Instantiate: {message}"));
+            None
+        };
+        if name.is_empty() {
+            return refuse("instanceName is NULL or empty".into());
+        }
+        if fmuType != fmi2CoSimulation {
+            return refuse(format!("fmuType {fmuType} is not supported: these FMUs offer co-simulation only (fmi2CoSimulation = 1)"));
+        }
+        let Some(guid) = text(fmuGUID) else {
+            return refuse("fmuGUID is NULL".into());
+        };
+        let Some(spec) = crate::registry().iter().copied().find(|spec| xml::guid(spec) == guid) else {
+            let known: Vec<String> = crate::registry().iter().map(|s| format!("{} {}", s.name, xml::guid(s))).collect();
+            return refuse(format!(
+                "GUID {guid} belongs to no model of this binary (known: {}); the FMU's modelDescription.xml does not match its binary",
+                known.join(", ")
+            ));
+        };
+        let instance = Box::new(Instance::new(spec, c_name, logger, loggingOn != fmi2False));
+        Some(Box::into_raw(instance) as fmi2Component)
+    });
+    outcome.ok().flatten().unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` must be NULL or a pointer returned by `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let mut allowed = false;
+    unsafe { call(c, Function::FreeInstance, |_| {
+        allowed = true;
+        fmi2OK
+    }); }
+    if allowed {
+        // SAFETY: `call` found a live instance at `c`, created by Box.
+        let mut instance = unsafe { Box::from_raw(c as *mut Instance) };
+        instance.magic = 0;
+        let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
+    }
+}
+
+/// # Safety
+/// `categories` must be NULL or hold `nCategories` valid strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    unsafe { call(c, Function::SetDebugLogging, |instance| {
+        let Some(categories) = array(categories, nCategories) else {
+            return null_argument(instance, Function::SetDebugLogging, "categories");
+        };
+        let mut names = Vec::with_capacity(categories.len());
+        for &category in categories {
+            if category.is_null() {
+                return null_argument(instance, Function::SetDebugLogging, "categories[i]");
+            }
+            names.push(CStr::from_ptr(category).to_string_lossy().into_owned());
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        instance.set_debug_logging(loggingOn != fmi2False, &names)
+    }) }
+}
+
+// ---------------------------------------------------------------------------
+// Initialization, termination, reset
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    // The solver is fixed-step (its step is a parameter), so a tolerance is
+    // not used; the stop time does not limit stepping.
+    let _ = (toleranceDefined, tolerance, stopTimeDefined, stopTime);
+    unsafe { call(c, Function::SetupExperiment, |instance| instance.setup_experiment(startTime)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    unsafe { call(c, Function::EnterInitializationMode, Instance::enter_initialization_mode) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    unsafe { call(c, Function::ExitInitializationMode, Instance::exit_initialization_mode) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    unsafe { call(c, Function::Terminate, Instance::terminate) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    unsafe { call(c, Function::Reset, Instance::reset) }
+}
+
+// ---------------------------------------------------------------------------
+// Getting and setting values
+
+/// Shared body of the getters: checks both arrays, then reads.
+unsafe fn get<T>(
+    c: fmi2Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    wrap: impl for<'a> FnOnce(&'a mut [T]) -> Outgoing<'a>,
+) -> fmi2Status {
+    unsafe { call(c, function, |instance| {
+        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+        let Some(out) = array_mut(value, nvr) else { return null_argument(instance, function, "value") };
+        instance.get(function, vrs, wrap(out))
+    }) }
+}
+
+/// Shared body of the setters: checks both arrays, then writes.
+unsafe fn set<T>(
+    c: fmi2Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    wrap: impl for<'a> FnOnce(&'a [T]) -> Incoming<'a>,
+) -> fmi2Status {
+    unsafe { call(c, function, |instance| {
+        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+        let Some(values) = array(value, nvr) else { return null_argument(instance, function, "value") };
+        instance.set(function, vrs, wrap(values))
+    }) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe { get(c, Function::GetReal, vr, nvr, value, |v| Outgoing::Real(v)) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe { get(c, Function::GetInteger, vr, nvr, value, |v| Outgoing::Integer(v)) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe { get(c, Function::GetBoolean, vr, nvr, value, |v| Outgoing::Boolean(v)) }
+}
+
+/// The models declare no String variable, so every value reference is
+/// unknown; the checks are the same as for the other types.
+///
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let function = Function::GetString;
+    unsafe { call(c, function, |instance| {
+        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+        if array_mut(value, nvr).is_none() {
+            return null_argument(instance, function, "value");
+        }
+        match vrs.first() {
+            None => fmi2OK,
+            Some(vr) => instance.error(function, &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name)),
+        }
+    }) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe { set(c, Function::SetReal, vr, nvr, value, |v| Incoming::Real(v)) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe { set(c, Function::SetInteger, vr, nvr, value, |v| Incoming::Integer(v)) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    unsafe { set(c, Function::SetBoolean, vr, nvr, value, |v| Incoming::Boolean(v)) }
+}
+
+/// # Safety
+/// `vr` and `value` must be NULL or hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    let function = Function::SetString;
+    unsafe { call(c, function, |instance| {
+        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+        if array(value, nvr).is_none() {
+            return null_argument(instance, function, "value");
+        }
+        match vrs.first() {
+            None => fmi2OK,
+            Some(vr) => instance.error(function, &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name)),
+        }
+    }) }
+}
+
+// ---------------------------------------------------------------------------
+// Capabilities declared false in modelDescription.xml: refused with a reason.
+
+unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -> fmi2Status {
+    unsafe { call(c, function, |instance| instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    unsafe { not_provided(c, Function::GetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    unsafe { not_provided(c, Function::SetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    unsafe { not_provided(c, Function::FreeFMUstate, "canGetAndSetFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    let _ = (FMUstate, size);
+    unsafe { not_provided(c, Function::SerializedFMUstateSize, "canSerializeFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    let _ = (FMUstate, serializedState, size);
+    unsafe { not_provided(c, Function::SerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let _ = (serializedState, size, FMUstate);
+    unsafe { not_provided(c, Function::DeSerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
+    unsafe { not_provided(c, Function::GetDirectionalDerivative, "providesDirectionalDerivative=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let _ = (vr, nvr, order, value);
+    unsafe { not_provided(c, Function::SetRealInputDerivatives, "canInterpolateInputs=\"false\"") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let _ = (vr, nvr, order, value);
+    unsafe { not_provided(c, Function::GetRealOutputDerivatives, "maxOutputDerivativeOrder=\"0\"") }
+}
+
+// ---------------------------------------------------------------------------
+// Stepping and status
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    unsafe { call(c, Function::DoStep, |instance| instance.do_step(currentCommunicationPoint, communicationStepSize)) }
+}
+
+/// Steps are synchronous, so no step is ever in progress to cancel; the
+/// state machine refuses the call in every state this FMU can be in.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    unsafe { call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel")) }
+}
+
+/// Shared body of the status queries: checks the output pointer and answers
+/// with `answer`, or `fmi2Discard` when the status kind is not available.
+unsafe fn status_query<T>(
+    c: fmi2Component,
+    function: Function,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Instance, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
+    unsafe { call(c, function, |instance| {
+        if value.is_null() {
+            return null_argument(instance, function, "value");
+        }
+        match answer(instance, kind) {
+            Some(result) => {
+                value.write(result);
+                fmi2OK
+            }
+            None => {
+                instance.log(
+                    fmi2Discard,
+                    super::logging::LogCategory::Discard,
+                    &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
+                );
+                fmi2Discard
+            }
+        }
+    }) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    unsafe { status_query(c, Function::GetStatus, s, value, |_, _| None) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    unsafe { status_query(c, Function::GetRealStatus, s, value, |instance, kind| {
+        (kind == fmi2LastSuccessfulTime).then(|| instance.last_successful_time())
+    }) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+    unsafe { status_query(c, Function::GetIntegerStatus, s, value, |_, _| None) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    // The model never asks to end the simulation.
+    unsafe { status_query(c, Function::GetBooleanStatus, s, value, |_, kind| (kind == fmi2Terminated).then_some(fmi2False)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+    unsafe { status_query(c, Function::GetStringStatus, s, value, |_, _| None) }
+}

@@ -1,0 +1,402 @@
+//! One instance of a model: the state machine, the value store, the checks
+//! on every argument, and the messages to the host's logger. Safe Rust: the
+//! C API in [`super::api`] turns raw pointers into slices before calling in.
+//!
+//! Error policy (see the README): a call refused with `fmi2Error` because of
+//! the call order or a bad argument has no effect at all, so the instance
+//! keeps its state and its last good values and stays usable. A step whose
+//! integration fails returns `fmi2Discard` and enters `StepFailed` with the
+//! state as it was at the start of the step.
+
+use super::logging::{LogCategory, LogFilter};
+use super::model::{Model, ModelSpec, Values};
+use super::state::{Function, InstanceState};
+use super::types::*;
+use super::variables::{format_number, Causality, Initial, Type, Variability, Variable};
+use std::ffi::{c_char, CString};
+
+/// Written into every live instance and cleared when it is freed, so that a
+/// pointer that is not one of our instances is refused instead of used.
+pub const INSTANCE_MAGIC: u64 = 0x464a_4d5f_464d_5532; // "FJM_FMU2"
+
+/// How far a host's communication point may lie from the instance's time,
+/// relative to max(1, |t|): hosts that count time in integer nanoseconds
+/// round each point, which this absorbs; a real mismatch is far larger.
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Where log messages go: the host's logger and its environment pointer.
+#[derive(Clone, Copy)]
+pub struct Logger {
+    pub callback: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+    pub environment: fmi2ComponentEnvironment,
+}
+
+impl Logger {
+    /// Sends one message, always through a `"%s"` format.
+    pub fn send(&self, instance_name: &CString, status: fmi2Status, category: LogCategory, message: &str) {
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        let category = CString::new(category.name()).unwrap_or_default();
+        let format = c"%s";
+        // SAFETY: the host promised a valid logger for the instance's life;
+        // every string passed is a live, NUL-terminated CString.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                format.as_ptr() as *const c_char,
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+pub struct Instance {
+    pub magic: u64,
+    pub spec: &'static ModelSpec,
+    name: CString,
+    logger: Logger,
+    filter: LogFilter,
+    pub state: InstanceState,
+    time: f64,
+    last_successful_time: f64,
+    values: Values,
+    /// Outputs that depend on inputs or time must be recomputed before the
+    /// next read.
+    outputs_stale: bool,
+    model: Box<dyn Model>,
+}
+
+// SAFETY: the only non-Send field is the host's environment pointer, which
+// this code never dereferences; it is handed back to the host's logger.
+unsafe impl Send for Instance {}
+
+/// How a setter received its values.
+pub enum Incoming<'a> {
+    Real(&'a [f64]),
+    Integer(&'a [fmi2Integer]),
+    Boolean(&'a [fmi2Boolean]),
+}
+
+impl Incoming<'_> {
+    fn kind(&self) -> Type {
+        match self {
+            Incoming::Real(_) => Type::Real,
+            Incoming::Integer(_) => Type::Integer,
+            Incoming::Boolean(_) => Type::Boolean,
+        }
+    }
+
+    fn value(&self, i: usize) -> f64 {
+        match self {
+            Incoming::Real(v) => v[i],
+            Incoming::Integer(v) => v[i] as f64,
+            // Any non-zero C int is true.
+            Incoming::Boolean(v) => (v[i] != fmi2False) as i32 as f64,
+        }
+    }
+}
+
+/// Where a getter writes its values.
+pub enum Outgoing<'a> {
+    Real(&'a mut [f64]),
+    Integer(&'a mut [fmi2Integer]),
+    Boolean(&'a mut [fmi2Boolean]),
+}
+
+impl Outgoing<'_> {
+    fn kind(&self) -> Type {
+        match self {
+            Outgoing::Real(_) => Type::Real,
+            Outgoing::Integer(_) => Type::Integer,
+            Outgoing::Boolean(_) => Type::Boolean,
+        }
+    }
+
+    fn put(&mut self, i: usize, value: f64) {
+        match self {
+            Outgoing::Real(v) => v[i] = value,
+            Outgoing::Integer(v) => v[i] = value as fmi2Integer,
+            Outgoing::Boolean(v) => v[i] = if value != 0.0 { fmi2True } else { fmi2False },
+        }
+    }
+}
+
+impl Instance {
+    pub fn new(spec: &'static ModelSpec, name: CString, logger: Logger, logging_on: bool) -> Self {
+        Self {
+            magic: INSTANCE_MAGIC,
+            spec,
+            name,
+            logger,
+            filter: LogFilter::at_instantiation(logging_on),
+            state: InstanceState::Instantiated,
+            time: 0.0,
+            last_successful_time: 0.0,
+            values: Values::from_start_values(spec.variables),
+            outputs_stale: true,
+            model: (spec.create)(),
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn log(&self, status: fmi2Status, category: LogCategory, message: &str) {
+        if self.filter.enabled(category) {
+            self.logger.send(&self.name, status, category, message);
+        }
+    }
+
+    /// Logs `message` as the reason for refusing `function` and returns
+    /// fmi2Error.
+    pub fn error(&self, function: Function, message: &str) -> fmi2Status {
+        self.log(fmi2Status::fmi2Error, LogCategory::Error, &format!("{}: {message}", function.name()));
+        fmi2Status::fmi2Error
+    }
+
+    /// The state machine's verdict on calling `function` now; traces the call.
+    pub fn admit(&self, function: Function) -> Result<(), fmi2Status> {
+        if self.filter.enabled(LogCategory::Calls) {
+            self.log(
+                fmi2Status::fmi2OK,
+                LogCategory::Calls,
+                &format!("{} called in state {}", function.name(), self.state.name()),
+            );
+        }
+        if function.allowed_in(self.state) {
+            Ok(())
+        } else {
+            Err(self.error(function, &format!("not allowed in state {}", self.state.name())))
+        }
+    }
+
+    /// Marks the instance unusable after an internal error.
+    pub fn fatal(&mut self, function: Function, what: &str) -> fmi2Status {
+        self.state = InstanceState::Fatal;
+        self.log(
+            fmi2Status::fmi2Fatal,
+            LogCategory::Error,
+            &format!("{}: internal error ({what}); the instance can no longer be used", function.name()),
+        );
+        fmi2Status::fmi2Fatal
+    }
+
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> fmi2Status {
+        if categories.is_empty() {
+            self.filter.set_all(logging_on);
+            return fmi2Status::fmi2OK;
+        }
+        let mut filter = self.filter;
+        for name in categories {
+            match LogCategory::from_name(name) {
+                Some(category) => filter.set(category, logging_on),
+                None => {
+                    let known: Vec<_> = LogCategory::ALL.iter().map(|c| c.name()).collect();
+                    return self.error(
+                        Function::SetDebugLogging,
+                        &format!("unknown log category \"{name}\" (declared: {})", known.join(", ")),
+                    );
+                }
+            }
+        }
+        self.filter = filter;
+        fmi2Status::fmi2OK
+    }
+
+    pub fn setup_experiment(&mut self, start_time: f64) -> fmi2Status {
+        if !start_time.is_finite() {
+            return self.error(Function::SetupExperiment, &format!("startTime {start_time} is not finite"));
+        }
+        self.time = start_time;
+        self.last_successful_time = start_time;
+        fmi2Status::fmi2OK
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
+        self.state = InstanceState::InitializationMode;
+        self.outputs_stale = true;
+        fmi2Status::fmi2OK
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
+        if let Err(message) = self.model.validate(&self.values) {
+            return self.error(Function::ExitInitializationMode, &message);
+        }
+        self.model.initialize(&mut self.values, self.time);
+        self.outputs_stale = true;
+        self.state = InstanceState::StepComplete;
+        fmi2Status::fmi2OK
+    }
+
+    pub fn terminate(&mut self) -> fmi2Status {
+        self.state = InstanceState::Terminated;
+        fmi2Status::fmi2OK
+    }
+
+    /// Back to the state right after instantiation, keeping the logger and
+    /// the log filter.
+    pub fn reset(&mut self) -> fmi2Status {
+        self.state = InstanceState::Instantiated;
+        self.time = 0.0;
+        self.last_successful_time = 0.0;
+        self.values = Values::from_start_values(self.spec.variables);
+        self.model = (self.spec.create)();
+        self.outputs_stale = true;
+        fmi2Status::fmi2OK
+    }
+
+    /// Looks up `vr` and checks that it is of the type the caller uses.
+    fn lookup(&self, function: Function, vr: fmi2ValueReference, kind: Type) -> Result<&'static Variable, fmi2Status> {
+        let Some(variable) = self.spec.variable(vr) else {
+            return Err(self.error(
+                function,
+                &format!(
+                    "value reference {vr} does not exist in {} (valid: 0 to {})",
+                    self.spec.name,
+                    self.spec.variables.len().saturating_sub(1)
+                ),
+            ));
+        };
+        if variable.kind != kind {
+            return Err(self.error(
+                function,
+                &format!("value reference {vr} ({}) is a {}, not a {}", variable.name, variable.kind.name(), kind.name()),
+            ));
+        }
+        Ok(variable)
+    }
+
+    fn refresh_outputs(&mut self) {
+        if self.outputs_stale {
+            self.model.update_outputs(&mut self.values, self.time);
+            self.outputs_stale = false;
+        }
+    }
+
+    pub fn get(&mut self, function: Function, vrs: &[fmi2ValueReference], mut out: Outgoing) -> fmi2Status {
+        let kind = out.kind();
+        // All references are checked before anything is written.
+        for &vr in vrs {
+            if let Err(status) = self.lookup(function, vr, kind) {
+                return status;
+            }
+        }
+        if !vrs.is_empty() {
+            self.refresh_outputs();
+        }
+        let values = self.values.as_slice();
+        for (i, &vr) in vrs.iter().enumerate() {
+            out.put(i, values[vr as usize]);
+        }
+        fmi2Status::fmi2OK
+    }
+
+    /// Why `variable` cannot be set in the current state, if it cannot.
+    fn refuse_setting(&self, variable: &Variable) -> Option<String> {
+        let before_initialization_ends =
+            matches!(self.state, InstanceState::Instantiated | InstanceState::InitializationMode);
+        let allowed = if variable.causality == Causality::Input {
+            true
+        } else if before_initialization_ends {
+            variable.initial == Some(Initial::Exact)
+        } else {
+            variable.causality == Causality::Parameter && variable.variability == Variability::Tunable
+        };
+        if allowed {
+            return None;
+        }
+        Some(if variable.initial == Some(Initial::Calculated) {
+            format!("{} is computed by the model and cannot be set", variable.name)
+        } else {
+            format!("{} can only be set before initialization ends (state is {})", variable.name, self.state.name())
+        })
+    }
+
+    pub fn set(&mut self, function: Function, vrs: &[fmi2ValueReference], incoming: Incoming) -> fmi2Status {
+        let kind = incoming.kind();
+        let mut parameter_changed = false;
+        // Every value is checked before any is stored: a refused call
+        // changes nothing.
+        for (i, &vr) in vrs.iter().enumerate() {
+            let variable = match self.lookup(function, vr, kind) {
+                Ok(variable) => variable,
+                Err(status) => return status,
+            };
+            if let Some(reason) = self.refuse_setting(variable) {
+                return self.error(function, &reason);
+            }
+            if let Err(reason) = variable.check(incoming.value(i)) {
+                return self.error(function, &format!("{reason}; the value was not applied"));
+            }
+            parameter_changed |= variable.causality == Causality::Parameter;
+        }
+        // Parameters set after initialization are checked together at once;
+        // before that, only when initialization mode is left.
+        let check_now = parameter_changed && self.state == InstanceState::StepComplete;
+        let previous = check_now.then(|| self.values.clone());
+        let values = self.values.as_mut_slice();
+        for (i, &vr) in vrs.iter().enumerate() {
+            values[vr as usize] = incoming.value(i);
+        }
+        if let Some(previous) = previous {
+            if let Err(message) = self.model.validate(&self.values) {
+                self.values = previous;
+                return self.error(function, &format!("{message}; the change was not applied"));
+            }
+        }
+        if !vrs.is_empty() {
+            self.outputs_stale = true;
+        }
+        fmi2Status::fmi2OK
+    }
+
+    pub fn do_step(&mut self, current_communication_point: f64, step: f64) -> fmi2Status {
+        let function = Function::DoStep;
+        if !(step > 0.0 && step.is_finite()) {
+            return self.error(function, &format!("communicationStepSize {} must be positive and finite", format_number(step)));
+        }
+        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if !current_communication_point.is_finite() || (current_communication_point - self.time).abs() > tolerance {
+            return self.error(
+                function,
+                &format!(
+                    "currentCommunicationPoint {} is not the instance's time {}",
+                    format_number(current_communication_point),
+                    format_number(self.time)
+                ),
+            );
+        }
+        // Bring feedthrough outputs up to date so that what the step starts
+        // from is what the host could have read.
+        self.refresh_outputs();
+        match self.model.do_step(&mut self.values, current_communication_point, step) {
+            Ok(()) => {
+                self.time = current_communication_point + step;
+                self.last_successful_time = self.time;
+                self.outputs_stale = true;
+                fmi2Status::fmi2OK
+            }
+            Err(message) => {
+                self.state = InstanceState::StepFailed;
+                self.log(
+                    fmi2Status::fmi2Discard,
+                    LogCategory::Discard,
+                    &format!(
+                        "fmi2DoStep: step from t = {} by {} discarded: {message}; the state at t = {} is kept",
+                        format_number(current_communication_point),
+                        format_number(step),
+                        format_number(self.time)
+                    ),
+                );
+                fmi2Status::fmi2Discard
+            }
+        }
+    }
+
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+}

@@ -1,0 +1,145 @@
+//! What a model provides to the exporter: its declaration ([`ModelSpec`])
+//! and its behaviour ([`Model`]) on a store of variable values ([`Values`]).
+
+use super::variables::{Type, Variable};
+use std::ops::{Index, IndexMut};
+
+/// A typed handle on a model's variable; implemented by the enums that
+/// `declare_variables!` generates.
+pub trait VariableId: Copy {
+    fn index(self) -> usize;
+}
+
+/// The current value of every variable, indexed by value reference.
+/// Integers and Booleans are stored as exact f64 (i32 fits in f64, a
+/// Boolean is 0 or 1), which keeps one uniform store with no allocation
+/// after instantiation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Values(Box<[f64]>);
+
+impl Values {
+    /// The start values of `variables`; variables without a start value
+    /// (calculated outputs) begin at 0 until the model computes them.
+    pub fn from_start_values(variables: &[Variable]) -> Self {
+        Values(variables.iter().map(|v| v.start.unwrap_or(0.0)).collect())
+    }
+
+    pub fn as_slice(&self) -> &[f64] {
+        &self.0
+    }
+
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        &mut self.0
+    }
+
+    pub fn boolean<V: VariableId>(&self, id: V) -> bool {
+        self.0[id.index()] != 0.0
+    }
+
+    pub fn integer<V: VariableId>(&self, id: V) -> i32 {
+        self.0[id.index()] as i32
+    }
+}
+
+impl<V: VariableId> Index<V> for Values {
+    type Output = f64;
+    #[inline]
+    fn index(&self, id: V) -> &f64 {
+        &self.0[id.index()]
+    }
+}
+
+impl<V: VariableId> IndexMut<V> for Values {
+    #[inline]
+    fn index_mut(&mut self, id: V) -> &mut f64 {
+        &mut self.0[id.index()]
+    }
+}
+
+/// The behaviour of one model. All methods work on the value store; time is
+/// the instance's current communication point.
+///
+/// Every variable's own range (min/max in its declaration) is checked by the
+/// exporter before a value reaches the store; `validate` adds what one
+/// variable alone cannot say (a combination of parameters).
+pub trait Model: Send {
+    /// Checks the parameters as a whole. Called when initialization mode is
+    /// left and whenever a parameter changes later; on error the change is
+    /// undone and the message (which must name the parameter and its valid
+    /// range) goes to the host's logger.
+    fn validate(&self, _values: &Values) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Called once the parameters are valid, when initialization mode is
+    /// left, with the start time.
+    fn initialize(&mut self, _values: &mut Values, _time: f64) {}
+
+    /// Brings outputs that depend directly on inputs (or on time) up to date
+    /// with the current inputs. Called before any output is read after an
+    /// input or a step changed something.
+    fn update_outputs(&mut self, _values: &mut Values, _time: f64) {}
+
+    /// Advances the model from `time` to `time + step` with the inputs held.
+    /// On error nothing in `values` or `self` may have changed.
+    fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+/// Everything the exporter needs to know about one model, declared once.
+pub struct ModelSpec {
+    /// Model name and modelIdentifier (the binary's file name).
+    pub name: &'static str,
+    /// One-line description, for the XML and the documentation.
+    pub description: &'static str,
+    pub variables: &'static [Variable],
+    pub default_experiment: DefaultExperiment,
+    /// HTML fragment for `documentation/index.html`: what the model is, its
+    /// equations, assumptions and limits. The variable table is generated.
+    pub documentation_html: &'static str,
+    /// A fresh model in its initial internal state.
+    pub create: fn() -> Box<dyn Model>,
+}
+
+impl ModelSpec {
+    pub fn variable(&self, value_reference: u32) -> Option<&'static Variable> {
+        self.variables.get(value_reference as usize)
+    }
+
+    /// Checks the declaration's internal consistency: value references in
+    /// order, unique names, start values valid, every unit defined.
+    pub fn check_declaration(&self) -> Result<(), String> {
+        for (index, v) in self.variables.iter().enumerate() {
+            if v.value_reference as usize != index {
+                return Err(format!("{}: {} has value reference {} at index {index}", self.name, v.name, v.value_reference));
+            }
+            if self.variables[..index].iter().any(|w| w.name == v.name) {
+                return Err(format!("{}: variable name {} declared twice", self.name, v.name));
+            }
+            if let Some(start) = v.start {
+                v.check(start).map_err(|e| format!("{}: start value: {e}", self.name))?;
+            }
+            if let Some(unit) = v.unit {
+                let known = super::units::find(unit).ok_or_else(|| format!("{}: unknown unit {unit}", self.name))?;
+                if let Some(display) = v.display_unit {
+                    if !known.display_units.iter().any(|d| d.name == display) {
+                        return Err(format!("{}: {display} is not a display unit of {unit}", self.name));
+                    }
+                }
+            } else if v.display_unit.is_some() {
+                return Err(format!("{}: {} has a display unit but no unit", self.name, v.name));
+            }
+            if v.kind == Type::Boolean && (v.unit.is_some() || v.min.is_some() || v.max.is_some()) {
+                return Err(format!("{}: Boolean {} cannot have a unit or range", self.name, v.name));
+            }
+        }
+        let values = Values::from_start_values(self.variables);
+        (self.create)().validate(&values).map_err(|e| format!("{}: start values rejected: {e}", self.name))
+    }
+}

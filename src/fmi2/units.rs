@@ -1,0 +1,53 @@
+//! SI unit definitions for `<UnitDefinitions>`: each unit's exponents of the
+//! base units, and the display units offered for it.
+
+/// Exponents of the SI base units (and rad) that make up a unit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BaseUnit {
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+}
+
+/// A display unit: value_in_display_unit = factor * value + offset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unit {
+    pub name: &'static str,
+    pub base: BaseUnit,
+    pub display_units: &'static [DisplayUnit],
+}
+
+const DEGREES_PER_RADIAN: f64 = 180.0 / std::f64::consts::PI;
+
+const fn base(kg: i32, m: i32, s: i32, rad: i32) -> BaseUnit {
+    BaseUnit { kg, m, s, rad }
+}
+
+/// Every unit a model of this project may use. A variable naming a unit not
+/// listed here is caught by the XML generator's tests.
+pub const UNITS: &[Unit] = &[
+    Unit { name: "rad", base: base(0, 0, 0, 1), display_units: &[DisplayUnit { name: "deg", factor: DEGREES_PER_RADIAN }] },
+    Unit { name: "rad/s", base: base(0, 0, -1, 1), display_units: &[DisplayUnit { name: "deg/s", factor: DEGREES_PER_RADIAN }] },
+    Unit { name: "rad/s2", base: base(0, 0, -2, 1), display_units: &[] },
+    Unit { name: "rad/s3", base: base(0, 0, -3, 1), display_units: &[] },
+    Unit { name: "rad/s4", base: base(0, 0, -4, 1), display_units: &[] },
+    Unit { name: "1/s", base: base(0, 0, -1, 0), display_units: &[] },
+    Unit { name: "s", base: base(0, 0, 1, 0), display_units: &[DisplayUnit { name: "ms", factor: 1000.0 }] },
+    Unit { name: "kg", base: base(1, 0, 0, 0), display_units: &[] },
+    Unit { name: "m", base: base(0, 1, 0, 0), display_units: &[] },
+    Unit { name: "m/s2", base: base(0, 1, -2, 0), display_units: &[] },
+    Unit { name: "kg.m2", base: base(1, 2, 0, 0), display_units: &[] },
+    Unit { name: "N.m", base: base(1, 2, -2, 0), display_units: &[] },
+    Unit { name: "N.m/rad", base: base(1, 2, -2, -1), display_units: &[] },
+];
+
+pub fn find(name: &str) -> Option<&'static Unit> {
+    UNITS.iter().find(|u| u.name == name)
+}

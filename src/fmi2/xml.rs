@@ -1,0 +1,251 @@
+//! `modelDescription.xml` generated from a [`ModelSpec`].
+//!
+//! Written by hand rather than through `fmi-schema`: its FMI 2.0 types
+//! cannot carry unit, min or max on a variable. The output is checked by
+//! `fmpy validate` in the Python tests and against the committed copies in
+//! `modelDescription/` by `cargo test`.
+
+use super::logging::LogCategory;
+use super::model::ModelSpec;
+use super::units;
+use super::variables::{format_number, Causality, Dependencies, Initial, Type, Variability, Variable};
+use sha2::{Digest, Sha256};
+use std::fmt::Write;
+
+pub const GENERATION_TOOL: &str = concat!("flexjoint-fmu ", env!("CARGO_PKG_VERSION"));
+
+/// The complete `modelDescription.xml` of a model.
+pub fn model_description(spec: &ModelSpec) -> String {
+    render(spec, &guid(spec))
+}
+
+/// The GUID: a hash of the whole model description (with the GUID left
+/// empty), so it changes whenever anything in the interface changes.
+pub fn guid(spec: &ModelSpec) -> String {
+    let digest = Sha256::digest(render(spec, "").as_bytes());
+    let hex: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
+    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+}
+
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// The description as written to the XML: the declared text, plus the
+/// strictness of a bound that FMI's inclusive min/max cannot express.
+pub fn full_description(v: &Variable) -> String {
+    let strict = v.min.is_some_and(|b| b.exclusive) || v.max.is_some_and(|b| b.exclusive);
+    if strict { format!("{} (valid: {})", v.description, v.range_text()) } else { v.description.to_string() }
+}
+
+fn write_variable(out: &mut String, v: &Variable) {
+    let _ = write!(
+        out,
+        "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        escape(v.name),
+        v.value_reference,
+        escape(&full_description(v)),
+        causality(v.causality),
+        variability(v.variability)
+    );
+    if let Some(initial) = v.initial {
+        out.push_str(match initial {
+            Initial::Exact => " initial=\"exact\"",
+            Initial::Calculated => " initial=\"calculated\"",
+        });
+    }
+    out.push_str(">\n      <");
+    out.push_str(v.kind.name());
+    let mut attribute = |name: &str, value: String| {
+        let _ = write!(out, " {name}=\"{}\"", escape(&value));
+    };
+    if let Some(unit) = v.unit {
+        attribute("unit", unit.to_string());
+    }
+    if let Some(display) = v.display_unit {
+        attribute("displayUnit", display.to_string());
+    }
+    let number = |x: f64, kind: Type| match kind {
+        Type::Integer => format!("{}", x as i64),
+        _ => format_number(x),
+    };
+    if let Some(min) = v.min {
+        attribute("min", number(min.value, v.kind));
+    }
+    if let Some(max) = v.max {
+        attribute("max", number(max.value, v.kind));
+    }
+    if let Some(nominal) = v.nominal {
+        attribute("nominal", format_number(nominal));
+    }
+    if let Some(start) = v.start {
+        let text = match v.kind {
+            Type::Boolean => (if start != 0.0 { "true" } else { "false" }).to_string(),
+            kind => number(start, kind),
+        };
+        attribute("start", text);
+    }
+    out.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// 1-based indices (as ModelStructure counts) of the variables that match.
+fn indices(spec: &ModelSpec, keep: impl Fn(&Variable) -> bool) -> Vec<usize> {
+    spec.variables.iter().enumerate().filter(|(_, v)| keep(v)).map(|(i, _)| i + 1).collect()
+}
+
+fn join(list: &[usize]) -> String {
+    list.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
+}
+
+fn render(spec: &ModelSpec, guid: &str) -> String {
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+         <fmiModelDescription fmiVersion=\"2.0\" modelName=\"{name}\" guid=\"{guid}\" description=\"{description}\" \
+         generationTool=\"{tool}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
+        name = escape(spec.name),
+        description = escape(spec.description),
+        tool = GENERATION_TOOL,
+    );
+    // Capabilities, stated honestly: see the README's table of functions.
+    let _ = write!(
+        out,
+        "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
+         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
+         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
+         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>\n",
+        escape(spec.name)
+    );
+
+    let mut used_units: Vec<&units::Unit> = units::UNITS
+        .iter()
+        .filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name)))
+        .collect();
+    used_units.sort_by_key(|u| u.name);
+    if !used_units.is_empty() {
+        out.push_str("  <UnitDefinitions>\n");
+        for unit in used_units {
+            let _ = write!(out, "    <Unit name=\"{}\">\n      <BaseUnit", escape(unit.name));
+            for (name, exponent) in [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)] {
+                if exponent != 0 {
+                    let _ = write!(out, " {name}=\"{exponent}\"");
+                }
+            }
+            out.push_str("/>\n");
+            for display in unit.display_units {
+                let _ = writeln!(
+                    out,
+                    "      <DisplayUnit name=\"{}\" factor=\"{}\"/>",
+                    escape(display.name),
+                    format_number(display.factor)
+                );
+            }
+            out.push_str("    </Unit>\n");
+        }
+        out.push_str("  </UnitDefinitions>\n");
+    }
+
+    out.push_str("  <LogCategories>\n");
+    for category in LogCategory::ALL {
+        let _ = writeln!(
+            out,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            category.name(),
+            escape(category.description())
+        );
+    }
+    out.push_str("  </LogCategories>\n");
+
+    let experiment = spec.default_experiment;
+    let _ = writeln!(
+        out,
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        format_number(experiment.start_time),
+        format_number(experiment.stop_time),
+        format_number(experiment.step_size)
+    );
+
+    out.push_str("  <ModelVariables>\n");
+    for (index, v) in spec.variables.iter().enumerate() {
+        let _ = writeln!(out, "    <!-- Index {} -->", index + 1);
+        write_variable(&mut out, v);
+    }
+    out.push_str("  </ModelVariables>\n");
+
+    let inputs = indices(spec, |v| v.causality == Causality::Input);
+    let outputs = indices(spec, |v| v.causality == Causality::Output);
+    out.push_str("  <ModelStructure>\n");
+    if !outputs.is_empty() {
+        out.push_str("    <Outputs>\n");
+        for &index in &outputs {
+            let deps = match spec.variables[index - 1].dependencies {
+                Dependencies::NoInputs => String::new(),
+                Dependencies::AllInputs => join(&inputs),
+            };
+            let _ = writeln!(out, "      <Unknown index=\"{index}\" dependencies=\"{deps}\"/>");
+        }
+        out.push_str("    </Outputs>\n");
+    }
+    // In co-simulation the initial unknowns are the outputs computed during
+    // initialization; they may depend on any input or exact parameter, so
+    // their dependencies are left to the default (all knowns).
+    let initial_unknowns = indices(spec, |v| v.causality == Causality::Output && v.initial == Some(Initial::Calculated));
+    if !initial_unknowns.is_empty() {
+        out.push_str("    <InitialUnknowns>\n");
+        for index in initial_unknowns {
+            let _ = writeln!(out, "      <Unknown index=\"{index}\"/>");
+        }
+        out.push_str("    </InitialUnknowns>\n");
+    }
+    out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_markup() {
+        assert_eq!(escape("a<b & \"c\" > 'd'"), "a&lt;b &amp; &quot;c&quot; &gt; &apos;d&apos;");
+    }
+
+    #[test]
+    fn formats_numbers_round_trip() {
+        for x in [0.0, 1.0, -31.0, 0.2, 9.81, 1e-3, 57.29577951308232, 1e-9, 1e300, -2.5e-7] {
+            assert_eq!(format_number(x).parse::<f64>().unwrap(), x, "{x}");
+        }
+        assert_eq!(format_number(1e-9), "1e-9");
+    }
+}

@@ -1,0 +1,76 @@
+//! The `FlexibleJoint` plant FMU: eq. (6) of the paper, integrated by RK4
+//! with the input torques held over each communication step.
+
+use crate::declare_variables;
+use crate::fmi2::model::DefaultExperiment;
+use crate::fmi2::{Model, ModelSpec, Values, Variable};
+use crate::physics::{FlexibleJointParams, Rk4, State};
+
+declare_variables! {
+    pub enum Var {
+        Q1 = Variable::real("q1", "Link angle q1 (x1); its start value is the initial state")
+            .state_output(0.0).unit("rad").display_unit("deg"),
+        Dq1 = Variable::real("dq1", "Link angular velocity dq1/dt (x2); its start value is the initial state")
+            .state_output(0.0).unit("rad/s"),
+        Q2 = Variable::real("q2", "Motor angle q2 (x3); its start value is the initial state")
+            .state_output(0.0).unit("rad").display_unit("deg"),
+        Dq2 = Variable::real("dq2", "Motor angular velocity dq2/dt (x4); its start value is the initial state")
+            .state_output(0.0).unit("rad/s"),
+        Tau = Variable::real("tau", "Motor torque applied to the motor shaft, held over each step")
+            .input(0.0).unit("N.m"),
+        TauExt = Variable::real("tau_ext", "External disturbance torque on the link, held over each step")
+            .input(0.0).unit("N.m"),
+        M = Variable::real("m", "Link mass").parameter(1.0).min(0.0).unit("kg"),
+        L = Variable::real("l", "Distance from the joint axis to the link's centre of mass")
+            .parameter(1.0).min(0.0).unit("m"),
+        G = Variable::real("g", "Gravitational acceleration").parameter(9.81).min(0.0).unit("m/s2"),
+        I = Variable::real("I", "Link inertia about the joint axis").parameter(1.0).above(0.0).unit("kg.m2"),
+        J = Variable::real("J", "Motor rotor inertia").parameter(1.0).above(0.0).unit("kg.m2"),
+        K = Variable::real("k", "Torsional stiffness of the joint").parameter(50.0).above(0.0).unit("N.m/rad"),
+        MaxStep = Variable::real(
+            "max_step",
+            "Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this"
+        ).parameter(1e-3).above(0.0).max(1.0).unit("s").display_unit("ms"),
+    }
+}
+
+pub static SPEC: ModelSpec = ModelSpec {
+    name: "FlexibleJoint",
+    description: "Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven",
+    variables: Var::VARIABLES,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
+    documentation_html: include_str!("flexible_joint.html"),
+    create: || Box::new(FlexibleJointModel),
+};
+
+/// The plant keeps its whole state in the outputs q1..dq2, so the model
+/// itself holds nothing.
+struct FlexibleJointModel;
+
+fn params(values: &Values) -> FlexibleJointParams {
+    FlexibleJointParams {
+        m: values[Var::M],
+        l: values[Var::L],
+        g: values[Var::G],
+        link_inertia: values[Var::I],
+        motor_inertia: values[Var::J],
+        stiffness: values[Var::K],
+    }
+}
+
+impl Model for FlexibleJointModel {
+    fn validate(&self, values: &Values) -> Result<(), String> {
+        params(values).validate()
+    }
+
+    fn do_step(&mut self, values: &mut Values, _time: f64, step: f64) -> Result<(), String> {
+        let plant = params(values);
+        let (tau, tau_ext) = (values[Var::Tau], values[Var::TauExt]);
+        let mut x: State = [values[Var::Q1], values[Var::Dq1], values[Var::Q2], values[Var::Dq2]];
+        Rk4 { max_step: values[Var::MaxStep] }
+            .step(&mut x, step, |s| plant.derivative(s, tau, tau_ext))
+            .map_err(|e| e.to_string())?;
+        [values[Var::Q1], values[Var::Dq1], values[Var::Q2], values[Var::Dq2]] = x;
+        Ok(())
+    }
+}
