@@ -1,0 +1,111 @@
+//! Helpers shared by the controller tests: a deterministic PRNG, random
+//! plants and references, derivatives along the true plant flow, and the
+//! continuous-time closed loop.
+
+use super::reference::{ReferenceSample, Trajectory};
+use crate::physics::{FlexibleJointParams, Rk4, State};
+use std::cell::Cell;
+
+/// xorshift64: deterministic and dependency-free.
+pub struct Xorshift(pub u64);
+
+impl Xorshift {
+    pub fn uniform(&mut self, low: f64, high: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        let unit = (self.0 >> 11) as f64 / (1u64 << 53) as f64;
+        low + (high - low) * unit
+    }
+
+    /// A plant far from the paper's I = J = l = 1, so that a law mixing up
+    /// I, J, l or k fails.
+    pub fn model(&mut self) -> FlexibleJointParams {
+        FlexibleJointParams {
+            m: self.uniform(0.5, 2.0),
+            l: self.uniform(0.3, 1.5),
+            g: self.uniform(5.0, 12.0),
+            link_inertia: self.uniform(0.3, 2.0),
+            motor_inertia: self.uniform(0.3, 2.0),
+            stiffness: self.uniform(10.0, 100.0),
+        }
+    }
+
+    pub fn state(&mut self) -> State {
+        [
+            self.uniform(-2.0, 2.0),
+            self.uniform(-3.0, 3.0),
+            self.uniform(-2.0, 2.0),
+            self.uniform(-3.0, 3.0),
+        ]
+    }
+
+    /// A sine reference, so that every derivative of xd is non-zero.
+    pub fn sine(&mut self) -> Trajectory {
+        Trajectory::Sine {
+            amplitude: self.uniform(0.1, 1.5),
+            angular_frequency: self.uniform(-3.0, 3.0),
+            phase: self.uniform(-3.0, 3.0),
+            offset: self.uniform(-0.5, 0.5),
+        }
+    }
+}
+
+/// d/dt of `signal(x(t), xd(t))` along the plant flow under the torque
+/// `tau`, by a central difference along the flow direction and in time:
+/// [signal(x + eps x', t + eps) - signal(x - eps x', t - eps)] / (2 eps).
+/// Its error is O(eps^2) because the O(eps^2) bend of the true trajectory
+/// is the same on both sides and cancels.
+pub fn rate_along_flow(
+    model: &FlexibleJointParams,
+    x: &State,
+    tau: f64,
+    trajectory: &Trajectory,
+    t: f64,
+    signal: impl Fn(&State, &ReferenceSample) -> f64,
+) -> f64 {
+    let eps = 1e-5;
+    let xdot = model.derivative(x, tau, 0.0);
+    let ahead: State = std::array::from_fn(|i| x[i] + eps * xdot[i]);
+    let behind: State = std::array::from_fn(|i| x[i] - eps * xdot[i]);
+    (signal(&ahead, &trajectory.sample(t + eps)) - signal(&behind, &trajectory.sample(t - eps)))
+        / (2.0 * eps)
+}
+
+/// Integrates the continuous-time closed loop `x' = f(x, control(x, xd(t)))`
+/// with RK4 steps of `h` up to `duration`, calling `observe(t, x, xd(t))` at
+/// t = 0 and after every step.
+pub fn simulate(
+    model: &FlexibleJointParams,
+    trajectory: &Trajectory,
+    x0: State,
+    h: f64,
+    duration: f64,
+    control: impl Fn(&State, &ReferenceSample) -> f64,
+    mut observe: impl FnMut(f64, &State, &ReferenceSample),
+) {
+    // `Rk4::step` integrates an autonomous right-hand side, but the
+    // reference depends on time. With one sub-step per call, classical RK4
+    // evaluates its stages at t, t + h/2, t + h/2, t + h, so counting the
+    // evaluations recovers each stage's time; the assertion catches any
+    // change of the integrator that would break this.
+    const STAGE_OFFSETS: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+    let solver = Rk4 { max_step: h };
+    let mut x = x0;
+    observe(0.0, &x, &trajectory.sample(0.0));
+    let steps = (duration / h).round() as usize;
+    for n in 0..steps {
+        let t = n as f64 * h;
+        let stage = Cell::new(0);
+        solver
+            .step(&mut x, h, |s| {
+                let stage_time = t + STAGE_OFFSETS[stage.get()] * h;
+                stage.set(stage.get() + 1);
+                model.derivative(s, control(s, &trajectory.sample(stage_time)), 0.0)
+            })
+            .expect("closed loop left the finite numbers");
+        assert_eq!(stage.get(), 4, "RK4 no longer takes four stages per step");
+        let t_end = (n + 1) as f64 * h;
+        observe(t_end, &x, &trajectory.sample(t_end));
+    }
+}
