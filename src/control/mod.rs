@@ -6,6 +6,7 @@
 //! laws share.
 
 pub mod reference;
+pub mod sampling;
 pub mod sliding_mode;
 pub mod synergetic;
 #[cfg(test)]
@@ -13,6 +14,7 @@ mod test_support;
 mod tracking;
 
 pub use reference::{ReferenceSample, Trajectory};
+pub use sampling::SampleClock;
 pub use sliding_mode::{SlidingModeController, SlidingModeGains, SlidingModeOutput};
 pub use synergetic::{
     OuterManifold, SynergeticController, SynergeticGains, SynergeticOutput, SynergeticTerms,

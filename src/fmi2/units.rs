@@ -39,6 +39,8 @@ pub const UNITS: &[Unit] = &[
     Unit { name: "rad/s3", base: base(0, 0, -3, 1), display_units: &[] },
     Unit { name: "rad/s4", base: base(0, 0, -4, 1), display_units: &[] },
     Unit { name: "1/s", base: base(0, 0, -1, 0), display_units: &[] },
+    Unit { name: "1/s2", base: base(0, 0, -2, 0), display_units: &[] },
+    Unit { name: "1/s3", base: base(0, 0, -3, 0), display_units: &[] },
     Unit { name: "s", base: base(0, 0, 1, 0), display_units: &[DisplayUnit { name: "ms", factor: 1000.0 }] },
     Unit { name: "kg", base: base(1, 0, 0, 0), display_units: &[] },
     Unit { name: "m", base: base(0, 1, 0, 0), display_units: &[] },

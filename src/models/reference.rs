@@ -1,0 +1,87 @@
+//! The `Reference` FMU: the desired link angle and its first four time
+//! derivatives, in closed form, for a constant, a sine or a smooth
+//! point-to-point move.
+
+use crate::control::Trajectory;
+use crate::declare_variables;
+use crate::fmi2::model::DefaultExperiment;
+use crate::fmi2::{Model, ModelSpec, Values, Variable};
+
+/// Values of the `shape` parameter.
+const SHAPE_CONSTANT: i32 = 0;
+const SHAPE_SINE: i32 = 1;
+const SHAPE_POINT_TO_POINT: i32 = 2;
+
+declare_variables! {
+    pub enum Var {
+        Xd = Variable::real("xd", "Desired link angle xd(t)").computed_output().unit("rad").display_unit("deg"),
+        Dxd = Variable::real("dxd", "xd'(t), exact").computed_output().unit("rad/s"),
+        D2xd = Variable::real("d2xd", "xd''(t), exact").computed_output().unit("rad/s2"),
+        D3xd = Variable::real("d3xd", "xd'''(t), exact").computed_output().unit("rad/s3"),
+        D4xd = Variable::real("d4xd", "xd''''(t), exact").computed_output().unit("rad/s4"),
+        Shape = Variable::integer(
+            "shape",
+            "0 = constant (value); 1 = sine (offset + amplitude sin(omega t + phase)); \
+             2 = point-to-point (start to end from start_time over duration, smooth up to the 4th derivative)"
+        ).parameter(SHAPE_SINE as f64).fixed().min(SHAPE_CONSTANT as f64).max(SHAPE_POINT_TO_POINT as f64),
+        Value = Variable::real("value", "Constant reference (shape 0)").parameter(0.0).unit("rad").display_unit("deg"),
+        Amplitude = Variable::real("amplitude", "Sine amplitude (shape 1)").parameter(1.0).unit("rad").display_unit("deg"),
+        Omega = Variable::real("omega", "Sine angular frequency (shape 1)").parameter(0.5).unit("rad/s"),
+        Phase = Variable::real("phase", "Sine phase at t = 0 (shape 1)").parameter(0.0).unit("rad"),
+        Offset = Variable::real("offset", "Sine offset (shape 1)").parameter(0.0).unit("rad").display_unit("deg"),
+        Start = Variable::real("start", "Angle before the move (shape 2)").parameter(0.0).unit("rad").display_unit("deg"),
+        End = Variable::real("end", "Angle after the move (shape 2)").parameter(1.0).unit("rad").display_unit("deg"),
+        StartTime = Variable::real("start_time", "Time the move starts (shape 2)").parameter(0.0).unit("s"),
+        Duration = Variable::real("duration", "Duration of the move (shape 2)").parameter(2.0).above(0.0).unit("s"),
+    }
+}
+
+pub static SPEC: ModelSpec = ModelSpec {
+    name: "Reference",
+    description: "Reference trajectory for the link angle with exact derivatives up to the fourth",
+    variables: Var::VARIABLES,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 20.0, step_size: 1e-3 },
+    documentation_html: include_str!("reference.html"),
+    create: || Box::new(ReferenceModel),
+};
+
+/// The reference is a function of time and parameters only: no state.
+struct ReferenceModel;
+
+fn trajectory(values: &Values) -> Trajectory {
+    match values.integer(Var::Shape) {
+        SHAPE_CONSTANT => Trajectory::Constant { value: values[Var::Value] },
+        SHAPE_SINE => Trajectory::Sine {
+            amplitude: values[Var::Amplitude],
+            angular_frequency: values[Var::Omega],
+            phase: values[Var::Phase],
+            offset: values[Var::Offset],
+        },
+        // The declared range of `shape` leaves only the point-to-point move.
+        _ => Trajectory::PointToPoint {
+            start: values[Var::Start],
+            end: values[Var::End],
+            start_time: values[Var::StartTime],
+            duration: values[Var::Duration],
+        },
+    }
+}
+
+impl Model for ReferenceModel {
+    fn validate(&self, values: &Values) -> Result<(), String> {
+        trajectory(values).validate()
+    }
+
+    fn update_outputs(&mut self, values: &mut Values, time: f64) {
+        let sample = trajectory(values).sample(time);
+        values[Var::Xd] = sample.xd;
+        values[Var::Dxd] = sample.dxd;
+        values[Var::D2xd] = sample.d2xd;
+        values[Var::D3xd] = sample.d3xd;
+        values[Var::D4xd] = sample.d4xd;
+    }
+
+    fn do_step(&mut self, _values: &mut Values, _time: f64, _step: f64) -> Result<(), String> {
+        Ok(())
+    }
+}

@@ -1,0 +1,1 @@
+"""Co-simulation studies of the flexjoint FMUs with fmpy as the master."""
