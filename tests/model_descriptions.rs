@@ -1,7 +1,7 @@
 //! The committed `modelDescription/<Model>.xml` files are what the code
 //! generates, and every model's declaration is consistent. Refresh the
 //! committed copies with
-//! `cargo run --release --bin package-fmus -- target/release/libflexjoint_fmu.so dist --update-model-descriptions`.
+//! `scripts/build-fmus --refresh-committed`.
 
 use flexjoint_fmu::fmi2::xml;
 use std::path::Path;
@@ -20,6 +20,16 @@ fn committed_model_descriptions_match_the_generated_ones() {
     }
     let files = std::fs::read_dir(&folder).unwrap().count();
     assert_eq!(files, flexjoint_fmu::registry().len(), "modelDescription/ holds a file of no model");
+}
+
+#[test]
+fn committed_variable_document_matches_the_declarations() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/VARIABLES.md");
+    let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        committed == flexjoint_fmu::fmi2::docs::variables_document(flexjoint_fmu::registry()),
+        "docs/VARIABLES.md is out of date: run scripts/build-fmus --refresh-committed"
+    );
 }
 
 #[test]

@@ -1,19 +1,33 @@
-//! Packages every model of the library into `<out>/<Model>.fmu`, writes
-//! `modelDescription/<Model>.xml` when asked to refresh the committed copies,
-//! and copies the C header cbindgen generated to `<out>/include/`.
+//! Packages every model of the library into `<out>/<Model>.fmu` and copies
+//! the C header cbindgen generated to `<out>/include/`. With
+//! `--refresh-committed` it also rewrites the generated files that are
+//! committed (`modelDescription/<Model>.xml`, `docs/VARIABLES.md`), which
+//! tests compare with what the code generates.
 //!
-//! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--update-model-descriptions]
+//! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
 
-use flexjoint_fmu::fmi2::{package, xml};
+use flexjoint_fmu::fmi2::{docs, package, xml};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [library, out, rest @ ..] = args.as_slice() else {
-        return Err("usage: package-fmus <libflexjoint_fmu.so> <output folder> [--update-model-descriptions]".into());
+        return Err("usage: package-fmus <libflexjoint_fmu.so> <output folder> [--refresh-committed]".into());
     };
     let library_bytes = std::fs::read(library).map_err(|e| format!("cannot read {library}: {e}"))?;
+    let refresh = match rest {
+        [] => false,
+        [flag] if flag == "--refresh-committed" => true,
+        _ => return Err(format!("unexpected arguments {rest:?}")),
+    };
+    let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let write = |path: PathBuf, content: String| -> Result<(), String> {
+        std::fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
+        std::fs::write(&path, content).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+        Ok(())
+    };
     let out = PathBuf::from(out);
     std::fs::create_dir_all(out.join("include")).map_err(|e| e.to_string())?;
     for spec in flexjoint_fmu::registry() {
@@ -21,12 +35,12 @@ fn run() -> Result<(), String> {
         let destination = out.join(format!("{}.fmu", spec.name));
         package::write_fmu(spec, &library_bytes, &destination).map_err(|e| format!("{}: {e}", destination.display()))?;
         println!("wrote {}", destination.display());
-        if rest.iter().any(|a| a == "--update-model-descriptions") {
-            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription").join(format!("{}.xml", spec.name));
-            std::fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
-            std::fs::write(&path, xml::model_description(spec)).map_err(|e| e.to_string())?;
-            println!("wrote {}", path.display());
+        if refresh {
+            write(repository.join(format!("modelDescription/{}.xml", spec.name)), xml::model_description(spec))?;
         }
+    }
+    if refresh {
+        write(repository.join("docs/VARIABLES.md"), docs::variables_document(flexjoint_fmu::registry()))?;
     }
     let header = Path::new(env!("OUT_DIR")).join("flexjoint_fmu.h");
     std::fs::copy(&header, out.join("include/flexjoint_fmu.h")).map_err(|e| format!("{}: {e}", header.display()))?;

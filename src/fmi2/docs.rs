@@ -2,12 +2,63 @@
 //! a table of its variables generated from the same declaration as the XML.
 
 use super::model::ModelSpec;
-use super::variables::{format_number, Causality, Type, Variability};
+use super::variables::{format_number, Type, Variable};
 use super::xml::{full_description, guid};
 use std::fmt::Write;
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The columns of the variable table, shared by the HTML and the Markdown.
+const COLUMNS: [&str; 9] =
+    ["name", "value reference", "causality", "variability", "type", "start", "unit", "valid range", "description"];
+
+fn variable_row(v: &Variable) -> [String; 9] {
+    let start = match (v.start, v.kind) {
+        (None, _) => "computed".to_string(),
+        (Some(s), Type::Boolean) => (if s != 0.0 { "true" } else { "false" }).to_string(),
+        (Some(s), _) => format_number(s),
+    };
+    let range = v.range_text();
+    [
+        v.name.to_string(),
+        v.value_reference.to_string(),
+        v.causality.name().to_string(),
+        v.variability.name().to_string(),
+        v.kind.name().to_string(),
+        start,
+        v.unit.unwrap_or("").to_string(),
+        if range.is_empty() { "any finite value".to_string() } else { range },
+        full_description(v),
+    ]
+}
+
+/// A Markdown section listing a model's variables, for `docs/VARIABLES.md`.
+pub fn variables_markdown(spec: &ModelSpec) -> String {
+    let mut out = format!("## {}\n\n{}\n\nGUID `{}`\n\n", spec.name, spec.description, guid(spec));
+    out.push_str(&format!("| {} |\n|{}\n", COLUMNS.join(" | "), "---|".repeat(COLUMNS.len())));
+    for v in spec.variables {
+        let mut row = variable_row(v);
+        row[0] = format!("`{}`", row[0]);
+        let cells: Vec<String> = row.iter().map(|c| c.replace('|', "\\|")).collect();
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
+}
+
+/// `docs/VARIABLES.md`: every model's variable table.
+pub fn variables_document(specs: &[&ModelSpec]) -> String {
+    let mut out = String::from(
+        "# Variables of every FMU\n\nGenerated from the models' declarations (`src/models/`) by \
+         `package-fmus --refresh-committed`; a test fails when it is out of date. Value references \
+         are listed for reference only: look variables up by name.\n",
+    );
+    for spec in specs {
+        out.push('\n');
+        out.push_str(&variables_markdown(spec));
+    }
+    out
 }
 
 pub fn index_html(spec: &ModelSpec) -> String {
@@ -25,40 +76,18 @@ pub fn index_html(spec: &ModelSpec) -> String {
         tool = super::xml::GENERATION_TOOL,
     );
     out.push_str(spec.documentation_html);
-    out.push_str(
-        "\n<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>causality</th>\
-         <th>variability</th><th>type</th><th>start</th><th>unit</th><th>valid range</th><th>description</th></tr>\n",
-    );
+    out.push_str("\n<h2>Variables</h2>\n<table>\n<tr>");
+    for column in COLUMNS {
+        let _ = write!(out, "<th>{column}</th>");
+    }
+    out.push_str("</tr>\n");
     for v in spec.variables {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-        };
-        let variability = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        };
-        let start = match (v.start, v.kind) {
-            (None, _) => "computed".to_string(),
-            (Some(s), Type::Boolean) => (if s != 0.0 { "true" } else { "false" }).to_string(),
-            (Some(s), _) => format_number(s),
-        };
-        let range = v.range_text();
-        let _ = writeln!(
-            out,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{variability}</td><td>{}</td>\
-             <td>{start}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.value_reference,
-            v.kind.name(),
-            v.unit.unwrap_or(""),
-            if range.is_empty() { "any finite value".to_string() } else { escape(&range) },
-            escape(&full_description(v)),
-        );
+        let [name, rest @ ..] = variable_row(v);
+        let _ = write!(out, "<tr><td><code>{}</code></td>", escape(&name));
+        for cell in rest {
+            let _ = write!(out, "<td>{}</td>", escape(&cell));
+        }
+        out.push_str("</tr>\n");
     }
     out.push_str("</table>\n</body>\n</html>\n");
     out

@@ -8,7 +8,7 @@
 use super::logging::LogCategory;
 use super::model::ModelSpec;
 use super::units;
-use super::variables::{format_number, Causality, Dependencies, Initial, Type, Variability, Variable};
+use super::variables::{format_number, Causality, Dependencies, Initial, Type, Variable};
 use sha2::{Digest, Sha256};
 use std::fmt::Write;
 
@@ -42,24 +42,6 @@ fn escape(text: &str) -> String {
     out
 }
 
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
 /// The description as written to the XML: the declared text, plus the
 /// strictness of a bound that FMI's inclusive min/max cannot express.
 pub fn full_description(v: &Variable) -> String {
@@ -74,8 +56,8 @@ fn write_variable(out: &mut String, v: &Variable) {
         escape(v.name),
         v.value_reference,
         escape(&full_description(v)),
-        causality(v.causality),
-        variability(v.variability)
+        v.causality.name(),
+        v.variability.name()
     );
     if let Some(initial) = v.initial {
         out.push_str(match initial {
