@@ -6,7 +6,13 @@
 //! panic ever crosses into the host: a panic is logged and answered with
 //! `fmi2Fatal`. Which model an instance runs is chosen by the GUID that the
 //! host passes to `fmi2Instantiate`, from `crate::registry()`.
-#![allow(non_snake_case)]
+//!
+//! Safety, for every exported function: the host passes arguments as the
+//! FMI 2.0 standard states (an instance pointer that `fmi2Instantiate`
+//! returned, or NULL; arrays of the stated length, or NULL). NULL and
+//! foreign instance pointers are detected and refused; a dangling pointer
+//! or a too-short array cannot be detected.
+#![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::instance::{Incoming, Instance, Logger, Outgoing, INSTANCE_MAGIC};
 use super::state::Function;
@@ -109,8 +115,6 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// # Safety
-/// Pointer arguments must be NULL or valid as the FMI 2.0 standard states.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instanceName: fmi2String,
@@ -156,8 +160,6 @@ pub unsafe extern "C" fn fmi2Instantiate(
     outcome.ok().flatten().unwrap_or(ptr::null_mut())
 }
 
-/// # Safety
-/// `c` must be NULL or a pointer returned by `fmi2Instantiate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let mut allowed = false;
@@ -173,8 +175,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
 }
 
-/// # Safety
-/// `categories` must be NULL or hold `nCategories` valid strings.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -271,8 +271,6 @@ unsafe fn set<T>(
     }) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -283,8 +281,6 @@ pub unsafe extern "C" fn fmi2GetReal(
     unsafe { get(c, Function::GetReal, vr, nvr, value, |v| Outgoing::Real(v)) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -295,8 +291,6 @@ pub unsafe extern "C" fn fmi2GetInteger(
     unsafe { get(c, Function::GetInteger, vr, nvr, value, |v| Outgoing::Integer(v)) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
@@ -310,8 +304,6 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 /// The models declare no String variable, so every value reference is
 /// unknown; the checks are the same as for the other types.
 ///
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -332,8 +324,6 @@ pub unsafe extern "C" fn fmi2GetString(
     }) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -344,8 +334,6 @@ pub unsafe extern "C" fn fmi2SetReal(
     unsafe { set(c, Function::SetReal, vr, nvr, value, |v| Incoming::Real(v)) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
@@ -356,8 +344,6 @@ pub unsafe extern "C" fn fmi2SetInteger(
     unsafe { set(c, Function::SetInteger, vr, nvr, value, |v| Incoming::Integer(v)) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
@@ -368,8 +354,6 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     unsafe { set(c, Function::SetBoolean, vr, nvr, value, |v| Incoming::Boolean(v)) }
 }
 
-/// # Safety
-/// `vr` and `value` must be NULL or hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,

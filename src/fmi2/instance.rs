@@ -341,11 +341,11 @@ impl Instance {
         for (i, &vr) in vrs.iter().enumerate() {
             values[vr as usize] = incoming.value(i);
         }
-        if let Some(previous) = previous {
-            if let Err(message) = self.model.validate(&self.values) {
-                self.values = previous;
-                return self.error(function, &format!("{message}; the change was not applied"));
-            }
+        if let Some(previous) = previous
+            && let Err(message) = self.model.validate(&self.values)
+        {
+            self.values = previous;
+            return self.error(function, &format!("{message}; the change was not applied"));
         }
         if !vrs.is_empty() {
             self.outputs_stale = true;

@@ -127,10 +127,10 @@ impl ModelSpec {
             }
             if let Some(unit) = v.unit {
                 let known = super::units::find(unit).ok_or_else(|| format!("{}: unknown unit {unit}", self.name))?;
-                if let Some(display) = v.display_unit {
-                    if !known.display_units.iter().any(|d| d.name == display) {
-                        return Err(format!("{}: {display} is not a display unit of {unit}", self.name));
-                    }
+                if let Some(display) = v.display_unit
+                    && !known.display_units.iter().any(|d| d.name == display)
+                {
+                    return Err(format!("{}: {display} is not a display unit of {unit}", self.name));
                 }
             } else if v.display_unit.is_some() {
                 return Err(format!("{}: {} has a display unit but no unit", self.name, v.name));

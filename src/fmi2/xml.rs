@@ -120,13 +120,13 @@ fn render(spec: &ModelSpec, guid: &str) -> String {
         tool = GENERATION_TOOL,
     );
     // Capabilities, stated honestly: see the README's table of functions.
-    let _ = write!(
+    let _ = writeln!(
         out,
         "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
          canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
          maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
          canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>\n",
+         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>",
         escape(spec.name)
     );
 
