@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{c3b46267-9b19-1566-eaca-36d9ed4bcf4a}" description="Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{23a1841f-6591-c882-e08a-9ad8589ee3e6}" description="Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -37,7 +37,7 @@
     <Category name="logStatusError" description="Calls refused or failed with fmi2Error or fmi2Fatal, with the reason"/>
     <Category name="logStatusWarning" description="Calls that succeeded with fmi2Warning, with the reason"/>
     <Category name="logStatusDiscard" description="Steps discarded with fmi2Discard, with the reason"/>
-    <Category name="logCalls" description="Every FMI function call with its arguments (verbose)"/>
+    <Category name="logCalls" description="Every FMI function call and the state it was made in (verbose)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{c37fc716-bf3a-5129-3af3-704b63d5d6fd}" description="Reference trajectory for the link angle with exact derivatives up to the fourth" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{16afcc22-2f67-7cd9-fd6c-86dc50bd33cf}" description="Reference trajectory for the link angle with exact derivatives up to the fourth" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Reference" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -28,7 +28,7 @@
     <Category name="logStatusError" description="Calls refused or failed with fmi2Error or fmi2Fatal, with the reason"/>
     <Category name="logStatusWarning" description="Calls that succeeded with fmi2Warning, with the reason"/>
     <Category name="logStatusDiscard" description="Steps discarded with fmi2Discard, with the reason"/>
-    <Category name="logCalls" description="Every FMI function call with its arguments (verbose)"/>
+    <Category name="logCalls" description="Every FMI function call and the state it was made in (verbose)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <ModelVariables>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlidingModeController" guid="{5320cfff-ba74-c75d-cba2-615b23b6b745}" description="Classical sliding mode controller with a boundary layer for a flexible joint" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlidingModeController" guid="{32a8edef-eb01-13af-b8d3-04196d555683}" description="Classical sliding mode controller with a boundary layer for a flexible joint" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlidingModeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -55,7 +55,7 @@
     <Category name="logStatusError" description="Calls refused or failed with fmi2Error or fmi2Fatal, with the reason"/>
     <Category name="logStatusWarning" description="Calls that succeeded with fmi2Warning, with the reason"/>
     <Category name="logStatusDiscard" description="Steps discarded with fmi2Discard, with the reason"/>
-    <Category name="logCalls" description="Every FMI function call with its arguments (verbose)"/>
+    <Category name="logCalls" description="Every FMI function call and the state it was made in (verbose)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>

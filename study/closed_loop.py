@@ -62,6 +62,13 @@ class Component:
             self.slave.setBoolean(self.vrs(booleans), [bool(v) for v in booleans.values()])
 
 
+def start_value(fmu: str, name: str) -> float:
+    """The default (start) value of the Real variable `name` of dist/<fmu>.fmu."""
+    description = read_model_description(str(DIST / f"{fmu}.fmu"))
+    variable = next(v for v in description.modelVariables if v.name == name)
+    return float(variable.start)
+
+
 @dataclass
 class Scenario:
     controller: str  # "SynergeticController" or "SlidingModeController"

@@ -211,9 +211,10 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     // The solver is fixed-step (its step is a parameter), so a tolerance is
-    // not used; the stop time does not limit stepping.
-    let _ = (toleranceDefined, tolerance, stopTimeDefined, stopTime);
-    unsafe { call(c, Function::SetupExperiment, |instance| instance.setup_experiment(startTime)) }
+    // not used. A defined stop time is enforced by fmi2DoStep.
+    let _ = (toleranceDefined, tolerance);
+    let stop_time = (stopTimeDefined != fmi2False).then_some(stopTime);
+    unsafe { call(c, Function::SetupExperiment, |instance| instance.setup_experiment(startTime, stop_time)) }
 }
 
 #[unsafe(no_mangle)]

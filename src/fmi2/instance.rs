@@ -19,10 +19,13 @@ use std::ffi::{c_char, CString};
 /// pointer that is not one of our instances is refused instead of used.
 pub const INSTANCE_MAGIC: u64 = 0x464a_4d5f_464d_5532; // "FJM_FMU2"
 
-/// How far a host's communication point may lie from the instance's time,
-/// relative to max(1, |t|): hosts that count time in integer nanoseconds
-/// round each point, which this absorbs; a real mismatch is far larger.
-pub const TIME_TOLERANCE: f64 = 1e-9;
+/// How far a host's communication point may lie from the instance's time:
+/// an absolute part for hosts that count time in integer nanoseconds (each
+/// point rounded by up to 0.5 ns) and a relative part for the rounding of
+/// floating-point sums of steps. A real mismatch is far larger.
+pub fn time_tolerance(t: f64) -> f64 {
+    1e-9 + 1e-12 * t.abs()
+}
 
 /// Where log messages go: the host's logger and its environment pointer.
 #[derive(Clone, Copy)]
@@ -61,6 +64,8 @@ pub struct Instance {
     pub state: InstanceState,
     time: f64,
     last_successful_time: f64,
+    /// The stop time the host declared in fmi2SetupExperiment, if any.
+    stop_time: Option<f64>,
     values: Values,
     /// Outputs that depend on inputs or time must be recomputed before the
     /// next read.
@@ -134,6 +139,7 @@ impl Instance {
             state: InstanceState::Instantiated,
             time: 0.0,
             last_successful_time: 0.0,
+            stop_time: None,
             values: Values::from_start_values(spec.variables),
             outputs_stale: true,
             model: (spec.create)(),
@@ -206,12 +212,22 @@ impl Instance {
         fmi2Status::fmi2OK
     }
 
-    pub fn setup_experiment(&mut self, start_time: f64) -> fmi2Status {
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> fmi2Status {
+        let function = Function::SetupExperiment;
         if !start_time.is_finite() {
-            return self.error(Function::SetupExperiment, &format!("startTime {start_time} is not finite"));
+            return self.error(function, &format!("startTime {} is not finite", format_number(start_time)));
+        }
+        if let Some(stop) = stop_time
+            && !(stop.is_finite() && stop >= start_time)
+        {
+            return self.error(
+                function,
+                &format!("stopTime {} is not a finite time at or after startTime {}", format_number(stop), format_number(start_time)),
+            );
         }
         self.time = start_time;
         self.last_successful_time = start_time;
+        self.stop_time = stop_time;
         fmi2Status::fmi2OK
     }
 
@@ -242,6 +258,7 @@ impl Instance {
         self.state = InstanceState::Instantiated;
         self.time = 0.0;
         self.last_successful_time = 0.0;
+        self.stop_time = None;
         self.values = Values::from_start_values(self.spec.variables);
         self.model = (self.spec.create)();
         self.outputs_stale = true;
@@ -263,7 +280,7 @@ impl Instance {
         if variable.kind != kind {
             return Err(self.error(
                 function,
-                &format!("value reference {vr} ({}) is a {}, not a {}", variable.name, variable.kind.name(), kind.name()),
+                &format!("value reference {vr} ({}) is of type {}, not {}", variable.name, variable.kind.name(), kind.name()),
             ));
         }
         Ok(variable)
@@ -358,14 +375,28 @@ impl Instance {
         if !(step > 0.0 && step.is_finite()) {
             return self.error(function, &format!("communicationStepSize {} must be positive and finite", format_number(step)));
         }
-        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
-        if !current_communication_point.is_finite() || (current_communication_point - self.time).abs() > tolerance {
+        if !current_communication_point.is_finite()
+            || (current_communication_point - self.time).abs() > time_tolerance(self.time)
+        {
             return self.error(
                 function,
                 &format!(
                     "currentCommunicationPoint {} is not the instance's time {}",
                     format_number(current_communication_point),
                     format_number(self.time)
+                ),
+            );
+        }
+        let end = current_communication_point + step;
+        if let Some(stop) = self.stop_time
+            && end > stop + time_tolerance(stop)
+        {
+            return self.error(
+                function,
+                &format!(
+                    "the step would end at {}, after the stopTime {} declared in fmi2SetupExperiment",
+                    format_number(end),
+                    format_number(stop)
                 ),
             );
         }

@@ -9,7 +9,7 @@ pub enum LogCategory {
     Warning,
     /// A step that was discarded (fmi2Discard).
     Discard,
-    /// A trace of every API call and its arguments (debug).
+    /// A trace of every API call and the state it was made in (debug).
     Calls,
 }
 
@@ -30,7 +30,7 @@ impl LogCategory {
             Self::Error => "Calls refused or failed with fmi2Error or fmi2Fatal, with the reason",
             Self::Warning => "Calls that succeeded with fmi2Warning, with the reason",
             Self::Discard => "Steps discarded with fmi2Discard, with the reason",
-            Self::Calls => "Every FMI function call with its arguments (verbose)",
+            Self::Calls => "Every FMI function call and the state it was made in (verbose)",
         }
     }
 

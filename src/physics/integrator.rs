@@ -18,13 +18,23 @@ pub enum StepError {
     InvalidStepSize(f64),
     /// The solution left the finite numbers (inputs far too large).
     NonFiniteState,
+    /// The step would need more sub-steps than [`MAX_SUBSTEPS`].
+    TooManySubsteps(u64),
 }
+
+/// A bound on the work of one step (about a second of computing), so that an
+/// absurd step or sub-step size is refused instead of hanging the host.
+pub const MAX_SUBSTEPS: u64 = 10_000_000;
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             StepError::InvalidStepSize(h) => write!(f, "step size {h} is not a positive finite number"),
             StepError::NonFiniteState => write!(f, "the state became non-finite during the step"),
+            StepError::TooManySubsteps(n) => write!(
+                f,
+                "the step needs {n} sub-steps, more than the limit of {MAX_SUBSTEPS}: take shorter steps or a larger max_step"
+            ),
         }
     }
 }
@@ -39,7 +49,7 @@ impl Rk4 {
     /// Number of equal sub-steps used for a step of length `h`.
     pub fn substeps(&self, h: f64) -> u64 {
         // The small relative slack keeps h = 1 ms with max_step = 1 ms at one
-        // sub-step despite rounding in h.
+        // sub-step despite rounding in h. (`as` saturates huge ratios.)
         ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0) as u64
     }
 
@@ -50,6 +60,9 @@ impl Rk4 {
             return Err(StepError::InvalidStepSize(h));
         }
         let n = self.substeps(h);
+        if n > MAX_SUBSTEPS {
+            return Err(StepError::TooManySubsteps(n));
+        }
         let dt = h / n as f64;
         let mut y = *x;
         for _ in 0..n {
@@ -124,6 +137,8 @@ mod tests {
             assert!(matches!(solver.step(&mut x, h, |s| *s), Err(StepError::InvalidStepSize(_))));
         }
         assert_eq!(solver.step(&mut x, 1e-3, |_| [f64::INFINITY; 4]), Err(StepError::NonFiniteState));
+        let tiny = Rk4 { max_step: 1e-300 };
+        assert!(matches!(tiny.step(&mut x, 1e-3, |s| *s), Err(StepError::TooManySubsteps(_))));
         assert_eq!(x, [1.0, 2.0, 3.0, 4.0]);
     }
 

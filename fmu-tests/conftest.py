@@ -1,0 +1,385 @@
+"""Shared fixtures for the tests that drive the built FMUs through fmpy.
+
+Everything here works on the real `.fmu` files in `dist/` (built by
+`scripts/build-fmus`); nothing is mocked. Value references are always looked
+up by variable name in the FMU's own modelDescription.xml.
+
+Logging: the FMUs call the host's logger as a C variadic function with the
+format "%s" and the message as its argument. ctypes cannot receive variadic
+arguments, so fmpy ships a native proxy (`fmpy.logging.addLoggerProxy`) that
+formats the message and forwards it to a Python callback. That proxy keeps the
+Python callback in a single static variable shared by all instances, so every
+instance here uses the same Python callback, `_route_log_message`, and tells
+the instances apart by the `componentEnvironment` pointer it gave each one.
+"""
+
+from __future__ import annotations
+
+import itertools
+import shutil
+from ctypes import byref
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+import fmpy
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException  # fmpy.fmi2 raises the FMI 1 class
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2Error,
+)
+from fmpy.logging import addLoggerProxy
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DIST = REPO_ROOT / "dist"
+HEADER = DIST / "include" / "flexjoint_fmu.h"
+PLANT_FMU = DIST / "FlexibleJoint.fmu"
+BUILD_HINT = "run scripts/build-fmus"
+# The standard's headers as shipped with fmpy (fmi2Functions.h and friends).
+FMI_C_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
+
+STATUS_NAMES = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
+
+
+def status_name(status: int) -> str:
+    return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"status {status}"
+
+
+def dist_fmu_paths() -> list[Path]:
+    return sorted(DIST.glob("*.fmu"))
+
+
+# ---------------------------------------------------------------------------
+# Measured figures: printed when they are measured (visible with -s) and
+# collected for a table at the end of every run.
+
+
+@dataclass
+class Figure:
+    name: str
+    value: float
+    limit: float | None
+    unit: str
+
+
+class Figures:
+    def __init__(self) -> None:
+        self.rows: list[Figure] = []
+
+    def record(self, name: str, value: float, limit: float | None = None, unit: str = "") -> float:
+        self.rows.append(Figure(name, float(value), limit, unit))
+        bound = "" if limit is None else f"  (limit {limit:.1e})"
+        print(f"{name}: {value:.3e} {unit}{bound}")
+        return value
+
+
+_FIGURES = Figures()
+
+
+@pytest.fixture(scope="session")
+def figures() -> Figures:
+    return _FIGURES
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if not _FIGURES.rows:
+        return
+    terminalreporter.write_sep("=", "measured figures")
+    width = max(len(f.name) for f in _FIGURES.rows)
+    for f in _FIGURES.rows:
+        limit = "" if f.limit is None else f"  limit {f.limit:.1e}"
+        verdict = "" if f.limit is None else ("  ok" if f.value < f.limit else "  EXCEEDED")
+        terminalreporter.write_line(f"{f.name:<{width}}  {f.value:11.3e} {f.unit:<5}{limit}{verdict}")
+
+
+# ---------------------------------------------------------------------------
+# Locating and extracting the FMUs
+
+
+@pytest.fixture(scope="session")
+def dist_fmus() -> list[Path]:
+    """Every FMU in dist/; fails (not skips) when there is none."""
+    paths = dist_fmu_paths()
+    if not paths:
+        pytest.fail(f"no .fmu in {DIST}: {BUILD_HINT}", pytrace=False)
+    return paths
+
+
+def pytest_generate_tests(metafunc):
+    # Tests taking `fmu_path` run once per FMU found in dist/ (FMUs another
+    # engineer adds are covered automatically).
+    if "fmu_path" in metafunc.fixturenames:
+        paths = dist_fmu_paths()
+        metafunc.parametrize("fmu_path", paths or [None], ids=[p.stem for p in paths] or ["no-fmu"], indirect=True)
+
+
+@pytest.fixture
+def fmu_path(request) -> Path:
+    if request.param is None:
+        pytest.fail(f"no .fmu in {DIST}: {BUILD_HINT}", pytrace=False)
+    return request.param
+
+
+@dataclass
+class ExtractedFMU:
+    path: Path
+    directory: Path
+    model_description: object  # fmpy.model_description.ModelDescription
+
+    @property
+    def model_identifier(self) -> str:
+        return self.model_description.coSimulation.modelIdentifier
+
+    @property
+    def guid(self) -> str:
+        return self.model_description.guid
+
+    @property
+    def value_references(self) -> dict[str, int]:
+        return {v.name: v.valueReference for v in self.model_description.modelVariables}
+
+    def variable(self, name: str):
+        for v in self.model_description.modelVariables:
+            if v.name == name:
+                return v
+        raise KeyError(f"{self.path.name} has no variable {name!r}")
+
+
+@pytest.fixture(scope="session")
+def extract_fmu(tmp_path_factory) -> Callable[[Path], ExtractedFMU]:
+    """Extracts an FMU once per session and reads its model description."""
+    cache: dict[Path, ExtractedFMU] = {}
+
+    def extract(path: Path) -> ExtractedFMU:
+        path = Path(path).resolve()
+        if path not in cache:
+            if not path.is_file():
+                pytest.fail(f"{path} does not exist: {BUILD_HINT}", pytrace=False)
+            directory = tmp_path_factory.mktemp(path.stem)
+            fmpy.extract(str(path), unzipdir=str(directory))
+            cache[path] = ExtractedFMU(path, directory, read_model_description(str(path)))
+        return cache[path]
+
+    return extract
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def plant_path() -> Path:
+    """dist/FlexibleJoint.fmu; fails (not skips) when it was not built."""
+    if not PLANT_FMU.is_file():
+        pytest.fail(f"{PLANT_FMU} does not exist: {BUILD_HINT}", pytrace=False)
+    return PLANT_FMU
+
+
+@pytest.fixture(scope="session")
+def plant(extract_fmu, plant_path) -> ExtractedFMU:
+    """The FlexibleJoint plant FMU, extracted."""
+    return extract_fmu(plant_path)
+
+
+# ---------------------------------------------------------------------------
+# The logger
+
+
+class LogRecord(NamedTuple):
+    status: int
+    category: str
+    message: str
+    instance_name: str
+
+
+class Records(list):
+    """Log records, with the assertion the tests make on them."""
+
+    def expect(self, *fragments: str, status: int | None = None, category: str | None = None) -> LogRecord:
+        """One record contains every fragment (and has the status/category)."""
+        for r in self:
+            if all(f in r.message for f in fragments) and status in (None, r.status) and category in (None, r.category):
+                return r
+        shown = "\n  ".join(f"[{status_name(r.status)} {r.category}] {r.message}" for r in self) or "(nothing logged)"
+        wanted = f"{fragments!r}" + (f", status {status_name(status)}" if status is not None else "") + (
+            f", category {category}" if category is not None else ""
+        )
+        raise AssertionError(f"no log message with {wanted}; got:\n  {shown}")
+
+
+def _text(raw: bytes | None) -> str:
+    # surrogateescape keeps any byte, so "arrived intact" can be checked exactly.
+    return "" if raw is None else raw.decode("utf-8", errors="surrogateescape")
+
+
+_LOG_SINKS: dict[int, list[LogRecord]] = {}
+# Messages whose environment is none of ours, e.g. from fmpy.simulate_fmu,
+# whose default callbacks share the native proxy and hence this callback.
+UNROUTED_LOG: list[LogRecord] = []
+_environment_ids = itertools.count(1)
+
+
+def _route_log_message(environment, instance_name, status, category, message):
+    # Must never raise: an exception inside a ctypes callback is only printed.
+    try:
+        record = LogRecord(status, _text(category), _text(message), _text(instance_name))
+        _LOG_SINKS.get(environment or 0, UNROUTED_LOG).append(record)
+    except Exception as exception:  # pragma: no cover - diagnostic only
+        print(f"logger callback failed: {exception!r}")
+
+
+# One thunk for the whole session: the native proxy keeps a raw pointer to it.
+_LOGGER_THUNK = fmi2CallbackLoggerTYPE(_route_log_message)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+
+
+def recording_callbacks() -> tuple[fmi2CallbackFunctions, list[LogRecord]]:
+    """Callbacks whose logger appends (status, category, message, name) to the
+    returned list; the environment pointer routes messages to that list."""
+    environment = next(_environment_ids)
+    log: list[LogRecord] = []
+    _LOG_SINKS[environment] = log
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER_THUNK
+    callbacks.allocateMemory = _ALLOCATE
+    callbacks.freeMemory = _FREE
+    callbacks.componentEnvironment = environment
+    addLoggerProxy(byref(callbacks))  # replaces .logger by the formatting proxy
+    return callbacks, log
+
+
+# ---------------------------------------------------------------------------
+# One FMU2Slave with its own log, addressed by variable names
+
+
+class HostedSlave:
+    """An fmpy FMU2Slave on an extracted FMU, with a recording logger, the
+    host's communication time, and setters/getters by variable name."""
+
+    def __init__(self, fmu: ExtractedFMU, instance_name: str | None = None, guid: str | None = None):
+        self.extracted = fmu
+        self.vr = fmu.value_references
+        self.callbacks, self.log = recording_callbacks()
+        self.fmu = FMU2Slave(
+            guid=fmu.guid if guid is None else guid,
+            unzipDirectory=str(fmu.directory),
+            modelIdentifier=fmu.model_identifier,
+            instanceName=instance_name,
+        )
+        self.time = 0.0
+        self.freed = False
+
+    # -- life cycle --------------------------------------------------------
+    def instantiate(self, logging_on: bool = False) -> "HostedSlave":
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        return self
+
+    def initialize(self, start_time: float = 0.0, **values: float) -> "HostedSlave":
+        """setupExperiment, initialization mode with `values` set, exit."""
+        self.fmu.setupExperiment(startTime=start_time)
+        self.time = start_time
+        self.fmu.enterInitializationMode()
+        if values:
+            self.set(**values)
+        self.fmu.exitInitializationMode()
+        return self
+
+    def step(self, h: float) -> None:
+        """doStep from the host's time; the time advances only on success."""
+        self.fmu.doStep(self.time, h)
+        self.time += h
+
+    def free(self) -> None:
+        if self.freed:
+            return
+        self.freed = True
+        if self.fmu.component is not None:
+            self.fmu.freeInstance()  # also unloads the library (refcounted)
+        else:
+            self.fmu.freeLibrary()
+
+    # -- values by name ------------------------------------------------------
+    def refs(self, names) -> list[int]:
+        missing = [n for n in names if n not in self.vr]
+        if missing:
+            raise KeyError(f"{self.extracted.path.name} declares no variable {missing}")
+        return [self.vr[n] for n in names]
+
+    def set(self, **values: float) -> None:
+        self.fmu.setReal(self.refs(values), [float(v) for v in values.values()])
+
+    def get(self, *names: str) -> list[float]:
+        return self.fmu.getReal(self.refs(names))
+
+    def get1(self, name: str) -> float:
+        return self.get(name)[0]
+
+    # -- the log -------------------------------------------------------------
+    def clear_log(self) -> None:
+        self.log.clear()
+
+    def messages(self, category: str | None = None, status: int | None = None) -> Records:
+        return Records(
+            r
+            for r in self.log
+            if (category is None or r.category == category) and (status is None or r.status == status)
+        )
+
+    def refused(self, call: Callable, *args, status: int = fmi2Error) -> Records:
+        """Runs call(*args), which must raise FMICallException with `status`;
+        returns the log records emitted during the call."""
+        start = len(self.log)
+        with pytest.raises(FMICallException) as info:
+            call(*args)
+        assert info.value.status == status, (
+            f"{info.value.function} returned {status_name(info.value.status)}, expected {status_name(status)}"
+        )
+        return Records(self.log[start:])
+
+
+@pytest.fixture
+def make_slave() -> Callable[..., HostedSlave]:
+    """Factory of HostedSlave objects, freed at the end of the test."""
+    created: list[HostedSlave] = []
+
+    def make(fmu: ExtractedFMU, instance_name: str | None = None, guid: str | None = None) -> HostedSlave:
+        slave = HostedSlave(fmu, instance_name=instance_name, guid=guid)
+        created.append(slave)
+        return slave
+
+    yield make
+    for slave in reversed(created):
+        slave.free()
+
+
+@pytest.fixture(scope="session")
+def header() -> Path:
+    """dist/include/flexjoint_fmu.h, the cbindgen header of the exported API."""
+    if not HEADER.is_file():
+        pytest.fail(f"{HEADER} does not exist: {BUILD_HINT}", pytrace=False)
+    return HEADER
+
+
+@pytest.fixture(scope="session")
+def standard_headers() -> Path:
+    """fmpy's copy of the standard's fmi2Functions.h and the headers it includes."""
+    for name in ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"):
+        assert (FMI_C_HEADERS / name).is_file(), f"fmpy ships no {name} in {FMI_C_HEADERS}"
+    return FMI_C_HEADERS
+
+
+@pytest.fixture(scope="session")
+def c_compiler() -> str:
+    for name in ("cc", "gcc", "clang"):
+        found = shutil.which(name)
+        if found:
+            return found
+    pytest.fail("no C compiler (cc, gcc or clang) on PATH: .ci/run installs gcc", pytrace=False)
