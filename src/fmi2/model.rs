@@ -39,6 +39,11 @@ impl Values {
     pub fn integer<V: VariableId>(&self, id: V) -> i32 {
         self.0[id.index()] as i32
     }
+
+    /// The values of several variables at once, in the order asked.
+    pub fn read<V: VariableId, const N: usize>(&self, ids: [V; N]) -> [f64; N] {
+        ids.map(|id| self.0[id.index()])
+    }
 }
 
 impl<V: VariableId> Index<V> for Values {

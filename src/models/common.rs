@@ -1,7 +1,12 @@
-//! Variable declarations shared by both controller FMUs, declared once so
-//! that the two FMUs present the same interface for the same quantity.
+//! What the FMU adapters share: the variable declarations common to both
+//! controller FMUs (declared once, so that the two present the same
+//! interface for the same quantity), the conversions from the value store,
+//! and the sample-and-hold behaviour of a controller FMU.
 
-use crate::fmi2::Variable;
+use crate::control::{ReferenceSample, SampleClock};
+use crate::fmi2::{Model, Values, Variable};
+use crate::physics::FlexibleJointParams;
+use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting
 // the FMUs is name-to-name.
@@ -44,3 +49,58 @@ pub const MODEL_I: Variable = Variable::real("I", "Link inertia assumed by the l
 pub const MODEL_J: Variable = Variable::real("J", "Motor inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
 pub const MODEL_K: Variable =
     Variable::real("k", "Joint stiffness assumed by the law").parameter(50.0).above(0.0).unit("N.m/rad");
+
+/// Plant parameters from the values of m, l, g, I, J, k, in that order.
+pub fn plant_params([m, l, g, link_inertia, motor_inertia, stiffness]: [f64; 6]) -> FlexibleJointParams {
+    FlexibleJointParams { m, l, g, link_inertia, motor_inertia, stiffness }
+}
+
+/// A reference sample from the values of xd, dxd, d2xd, d3xd, d4xd.
+pub fn reference_sample([xd, dxd, d2xd, d3xd, d4xd]: [f64; 5]) -> ReferenceSample {
+    ReferenceSample { xd, dxd, d2xd, d3xd, d4xd }
+}
+
+/// What distinguishes one controller FMU from another: how it reads its
+/// law from the value store and writes the law's outputs back.
+pub trait ControlLawFmu: Send + 'static {
+    /// The sample period Ts (0 = evaluate at every call).
+    fn sample_period(values: &Values) -> f64;
+    /// Checks the law's parameters as a whole (gains, model, limits).
+    fn validate(values: &Values) -> Result<(), String>;
+    /// Evaluates the law on the current inputs and stores its outputs.
+    fn evaluate(values: &mut Values);
+}
+
+/// A controller FMU: the law evaluated whenever its sample clock says so
+/// and its outputs held in between.
+pub struct SampledController<L> {
+    clock: SampleClock,
+    law: PhantomData<L>,
+}
+
+impl<L> SampledController<L> {
+    pub fn new() -> Self {
+        Self { clock: SampleClock::new(0.0, 0.0), law: PhantomData }
+    }
+}
+
+impl<L: ControlLawFmu> Model for SampledController<L> {
+    fn validate(&self, values: &Values) -> Result<(), String> {
+        L::validate(values)
+    }
+
+    fn initialize(&mut self, values: &mut Values, time: f64) {
+        self.clock = SampleClock::new(L::sample_period(values), time);
+    }
+
+    fn update_outputs(&mut self, values: &mut Values, time: f64) {
+        if self.clock.is_sample_due(time) {
+            L::evaluate(values);
+        }
+    }
+
+    fn do_step(&mut self, _values: &mut Values, time: f64, _step: f64) -> Result<(), String> {
+        self.clock.leave(time);
+        Ok(())
+    }
+}

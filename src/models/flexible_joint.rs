@@ -1,6 +1,7 @@
 //! The `FlexibleJoint` plant FMU: eq. (6) of the paper, integrated by RK4
 //! with the input torques held over each communication step.
 
+use super::common::plant_params;
 use crate::declare_variables;
 use crate::fmi2::model::DefaultExperiment;
 use crate::fmi2::{Model, ModelSpec, Values, Variable};
@@ -47,15 +48,10 @@ pub static SPEC: ModelSpec = ModelSpec {
 /// itself holds nothing.
 struct FlexibleJointModel;
 
+const STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
+
 fn params(values: &Values) -> FlexibleJointParams {
-    FlexibleJointParams {
-        m: values[Var::M],
-        l: values[Var::L],
-        g: values[Var::G],
-        link_inertia: values[Var::I],
-        motor_inertia: values[Var::J],
-        stiffness: values[Var::K],
-    }
+    plant_params(values.read([Var::M, Var::L, Var::G, Var::I, Var::J, Var::K]))
 }
 
 impl Model for FlexibleJointModel {
@@ -66,11 +62,13 @@ impl Model for FlexibleJointModel {
     fn do_step(&mut self, values: &mut Values, _time: f64, step: f64) -> Result<(), String> {
         let plant = params(values);
         let (tau, tau_ext) = (values[Var::Tau], values[Var::TauExt]);
-        let mut x: State = [values[Var::Q1], values[Var::Dq1], values[Var::Q2], values[Var::Dq2]];
+        let mut x: State = values.read(STATE);
         Rk4 { max_step: values[Var::MaxStep] }
             .step(&mut x, step, |s| plant.derivative(s, tau, tau_ext))
             .map_err(|e| e.to_string())?;
-        [values[Var::Q1], values[Var::Dq1], values[Var::Q2], values[Var::Dq2]] = x;
+        for (id, value) in STATE.into_iter().zip(x) {
+            values[id] = value;
+        }
         Ok(())
     }
 }

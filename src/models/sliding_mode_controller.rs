@@ -2,11 +2,10 @@
 //! sat() boundary layer (`DERIVATION.md` §2), optionally sampled and held.
 
 use super::common::*;
-use crate::control::{ReferenceSample, SampleClock, SlidingModeController, SlidingModeGains};
+use crate::control::{SlidingModeController, SlidingModeGains};
 use crate::declare_variables;
 use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::{Model, ModelSpec, Values, Variable};
-use crate::physics::{FlexibleJointParams, State};
+use crate::fmi2::{ModelSpec, Values, Variable};
 
 declare_variables! {
     pub enum Var {
@@ -46,68 +45,39 @@ pub static SPEC: ModelSpec = ModelSpec {
     variables: Var::VARIABLES,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
     documentation_html: include_str!("sliding_mode_controller.html"),
-    create: || Box::new(SlidingModeModel { clock: SampleClock::new(0.0, 0.0) }),
+    create: || Box::new(SampledController::<SlidingMode>::new()),
 };
 
-struct SlidingModeModel {
-    clock: SampleClock,
-}
+/// The sliding mode law as a controller FMU.
+struct SlidingMode;
+
+const MEASURED_STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
+const REFERENCE: [Var; 5] = [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd];
+const MODEL: [Var; 6] = [Var::M, Var::L, Var::G, Var::I, Var::J, Var::Stiffness];
 
 fn controller(values: &Values) -> SlidingModeController {
+    let [alpha1, alpha2, alpha3, gamma, phi] =
+        values.read([Var::Alpha1, Var::Alpha2, Var::Alpha3, Var::Gamma, Var::Phi]);
     SlidingModeController {
-        gains: SlidingModeGains {
-            alpha1: values[Var::Alpha1],
-            alpha2: values[Var::Alpha2],
-            alpha3: values[Var::Alpha3],
-            gamma: values[Var::Gamma],
-            phi: values[Var::Phi],
-        },
-        model: FlexibleJointParams {
-            m: values[Var::M],
-            l: values[Var::L],
-            g: values[Var::G],
-            link_inertia: values[Var::I],
-            motor_inertia: values[Var::J],
-            stiffness: values[Var::Stiffness],
-        },
+        gains: SlidingModeGains { alpha1, alpha2, alpha3, gamma, phi },
+        model: plant_params(values.read(MODEL)),
         tau_max: values[Var::TauMax],
     }
 }
 
-fn measured_state(values: &Values) -> State {
-    [values[Var::Q1], values[Var::Dq1], values[Var::Q2], values[Var::Dq2]]
-}
-
-fn reference(values: &Values) -> ReferenceSample {
-    ReferenceSample {
-        xd: values[Var::Xd],
-        dxd: values[Var::Dxd],
-        d2xd: values[Var::D2xd],
-        d3xd: values[Var::D3xd],
-        d4xd: values[Var::D4xd],
+impl ControlLawFmu for SlidingMode {
+    fn sample_period(values: &Values) -> f64 {
+        values[Var::Ts]
     }
-}
 
-impl Model for SlidingModeModel {
-    fn validate(&self, values: &Values) -> Result<(), String> {
+    fn validate(values: &Values) -> Result<(), String> {
         controller(values).validate()
     }
 
-    fn initialize(&mut self, values: &mut Values, time: f64) {
-        self.clock = SampleClock::new(values[Var::Ts], time);
-    }
-
-    fn update_outputs(&mut self, values: &mut Values, time: f64) {
-        if self.clock.is_sample_due(time) {
-            let out = controller(values).compute(&measured_state(values), &reference(values));
-            values[Var::Tau] = out.tau;
-            values[Var::TauCmd] = out.tau_cmd;
-            values[Var::Sigma] = out.sigma;
-        }
-    }
-
-    fn do_step(&mut self, _values: &mut Values, time: f64, _step: f64) -> Result<(), String> {
-        self.clock.leave(time);
-        Ok(())
+    fn evaluate(values: &mut Values) {
+        let out = controller(values).compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
+        values[Var::Tau] = out.tau;
+        values[Var::TauCmd] = out.tau_cmd;
+        values[Var::Sigma] = out.sigma;
     }
 }
