@@ -14,7 +14,7 @@
 //! or a too-short array cannot be detected.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::instance::{Incoming, Instance, Logger, Outgoing, INSTANCE_MAGIC};
+use super::instance::{BooleanValue, HostValue, Instance, IntegerValue, Logger, RealValue, INSTANCE_MAGIC};
 use super::state::Function;
 use super::types::*;
 use super::xml;
@@ -68,6 +68,14 @@ unsafe fn call(c: fmi2Component, function: Function, body: impl FnOnce(&mut Inst
             }
         }
     }
+}
+
+/// The GUID of every registered model, in registry order. Computed once per
+/// process (a hash of each model description) and never changed after, so
+/// instantiation does not render and hash the XML each time.
+fn registry_guids() -> &'static [String] {
+    static GUIDS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    GUIDS.get_or_init(|| crate::registry().iter().map(|spec| xml::guid(spec)).collect())
 }
 
 /// A slice from a C array; `None` if it is NULL while `n > 0`.
@@ -147,8 +155,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let Some(guid) = text(fmuGUID) else {
             return refuse("fmuGUID is NULL".into());
         };
-        let Some(spec) = crate::registry().iter().copied().find(|spec| xml::guid(spec) == guid) else {
-            let known: Vec<String> = crate::registry().iter().map(|s| format!("{} {}", s.name, xml::guid(s))).collect();
+        let Some(spec) = crate::registry().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s) else {
+            let known: Vec<String> =
+                crate::registry().iter().zip(registry_guids()).map(|(s, g)| format!("{} {g}", s.name)).collect();
             return refuse(format!(
                 "GUID {guid} belongs to no model of this binary (known: {}); the FMU's modelDescription.xml does not match its binary",
                 known.join(", ")
@@ -241,35 +250,37 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 // Getting and setting values
 
 /// Shared body of the getters: checks both arrays, then reads.
-unsafe fn get<T>(
+unsafe fn get<T: HostValue>(
     c: fmi2Component,
     function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    value: *mut T,
-    wrap: impl for<'a> FnOnce(&'a mut [T]) -> Outgoing<'a>,
+    value: *mut T::C,
 ) -> fmi2Status {
-    unsafe { call(c, function, |instance| {
-        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-        let Some(out) = array_mut(value, nvr) else { return null_argument(instance, function, "value") };
-        instance.get(function, vrs, wrap(out))
-    }) }
+    unsafe {
+        call(c, function, |instance| {
+            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+            let Some(out) = array_mut(value, nvr) else { return null_argument(instance, function, "value") };
+            instance.get::<T>(function, vrs, out)
+        })
+    }
 }
 
 /// Shared body of the setters: checks both arrays, then writes.
-unsafe fn set<T>(
+unsafe fn set<T: HostValue>(
     c: fmi2Component,
     function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    value: *const T,
-    wrap: impl for<'a> FnOnce(&'a [T]) -> Incoming<'a>,
+    value: *const T::C,
 ) -> fmi2Status {
-    unsafe { call(c, function, |instance| {
-        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-        let Some(values) = array(value, nvr) else { return null_argument(instance, function, "value") };
-        instance.set(function, vrs, wrap(values))
-    }) }
+    unsafe {
+        call(c, function, |instance| {
+            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+            let Some(values) = array(value, nvr) else { return null_argument(instance, function, "value") };
+            instance.set::<T>(function, vrs, values)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -279,7 +290,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { get(c, Function::GetReal, vr, nvr, value, |v| Outgoing::Real(v)) }
+    unsafe { get::<RealValue>(c, Function::GetReal, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -289,7 +300,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    unsafe { get(c, Function::GetInteger, vr, nvr, value, |v| Outgoing::Integer(v)) }
+    unsafe { get::<IntegerValue>(c, Function::GetInteger, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -299,7 +310,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { get(c, Function::GetBoolean, vr, nvr, value, |v| Outgoing::Boolean(v)) }
+    unsafe { get::<BooleanValue>(c, Function::GetBoolean, vr, nvr, value) }
 }
 
 /// The models declare no String variable, so every value reference is
@@ -332,7 +343,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    unsafe { set(c, Function::SetReal, vr, nvr, value, |v| Incoming::Real(v)) }
+    unsafe { set::<RealValue>(c, Function::SetReal, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -342,7 +353,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    unsafe { set(c, Function::SetInteger, vr, nvr, value, |v| Incoming::Integer(v)) }
+    unsafe { set::<IntegerValue>(c, Function::SetInteger, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -352,7 +363,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { set(c, Function::SetBoolean, vr, nvr, value, |v| Incoming::Boolean(v)) }
+    unsafe { set::<BooleanValue>(c, Function::SetBoolean, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]

@@ -77,54 +77,52 @@ pub struct Instance {
 // this code never dereferences; it is handed back to the host's logger.
 unsafe impl Send for Instance {}
 
-/// How a setter received its values.
-pub enum Incoming<'a> {
-    Real(&'a [f64]),
-    Integer(&'a [fmi2Integer]),
-    Boolean(&'a [fmi2Boolean]),
+/// How the values of one FMI type travel between the host's C arrays and
+/// the value store. Getters and setters are generic over it, so each type
+/// gets its own specialised loop with no per-value dispatch.
+pub trait HostValue {
+    /// The C type of the host's array.
+    type C: Copy;
+    const KIND: Type;
+    fn to_store(value: Self::C) -> f64;
+    fn from_store(value: f64) -> Self::C;
 }
 
-impl Incoming<'_> {
-    fn kind(&self) -> Type {
-        match self {
-            Incoming::Real(_) => Type::Real,
-            Incoming::Integer(_) => Type::Integer,
-            Incoming::Boolean(_) => Type::Boolean,
-        }
-    }
+pub struct RealValue;
+pub struct IntegerValue;
+pub struct BooleanValue;
 
-    fn value(&self, i: usize) -> f64 {
-        match self {
-            Incoming::Real(v) => v[i],
-            Incoming::Integer(v) => v[i] as f64,
-            // Any non-zero C int is true.
-            Incoming::Boolean(v) => (v[i] != fmi2False) as i32 as f64,
-        }
+impl HostValue for RealValue {
+    type C = fmi2Real;
+    const KIND: Type = Type::Real;
+    fn to_store(value: f64) -> f64 {
+        value
+    }
+    fn from_store(value: f64) -> f64 {
+        value
     }
 }
 
-/// Where a getter writes its values.
-pub enum Outgoing<'a> {
-    Real(&'a mut [f64]),
-    Integer(&'a mut [fmi2Integer]),
-    Boolean(&'a mut [fmi2Boolean]),
+impl HostValue for IntegerValue {
+    type C = fmi2Integer;
+    const KIND: Type = Type::Integer;
+    fn to_store(value: fmi2Integer) -> f64 {
+        value as f64
+    }
+    fn from_store(value: f64) -> fmi2Integer {
+        value as fmi2Integer
+    }
 }
 
-impl Outgoing<'_> {
-    fn kind(&self) -> Type {
-        match self {
-            Outgoing::Real(_) => Type::Real,
-            Outgoing::Integer(_) => Type::Integer,
-            Outgoing::Boolean(_) => Type::Boolean,
-        }
+impl HostValue for BooleanValue {
+    type C = fmi2Boolean;
+    const KIND: Type = Type::Boolean;
+    /// Any non-zero C int is true.
+    fn to_store(value: fmi2Boolean) -> f64 {
+        if value != fmi2False { 1.0 } else { 0.0 }
     }
-
-    fn put(&mut self, i: usize, value: f64) {
-        match self {
-            Outgoing::Real(v) => v[i] = value,
-            Outgoing::Integer(v) => v[i] = value as fmi2Integer,
-            Outgoing::Boolean(v) => v[i] = if value != 0.0 { fmi2True } else { fmi2False },
-        }
+    fn from_store(value: f64) -> fmi2Boolean {
+        if value != 0.0 { fmi2True } else { fmi2False }
     }
 }
 
@@ -164,19 +162,25 @@ impl Instance {
     }
 
     /// The state machine's verdict on calling `function` now; traces the call.
+    #[inline]
     pub fn admit(&self, function: Function) -> Result<(), fmi2Status> {
         if self.filter.enabled(LogCategory::Calls) {
-            self.log(
-                fmi2Status::fmi2OK,
-                LogCategory::Calls,
-                &format!("{} called in state {}", function.name(), self.state.name()),
-            );
+            self.trace_call(function);
         }
-        if function.allowed_in(self.state) {
-            Ok(())
-        } else {
-            Err(self.error(function, &format!("not allowed in state {}", self.state.name())))
-        }
+        if function.allowed_in(self.state) { Ok(()) } else { Err(self.refuse_in_state(function)) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_call(&self, function: Function) {
+        let message = format!("{} called in state {}", function.name(), self.state.name());
+        self.log(fmi2Status::fmi2OK, LogCategory::Calls, &message);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_in_state(&self, function: Function) -> fmi2Status {
+        self.error(function, &format!("not allowed in state {}", self.state.name()))
     }
 
     /// Marks the instance unusable after an internal error.
@@ -266,24 +270,29 @@ impl Instance {
     }
 
     /// Looks up `vr` and checks that it is of the type the caller uses.
+    /// On the hot path of every getter and setter: the refusal is out of line.
+    #[inline]
     fn lookup(&self, function: Function, vr: fmi2ValueReference, kind: Type) -> Result<&'static Variable, fmi2Status> {
-        let Some(variable) = self.spec.variable(vr) else {
-            return Err(self.error(
-                function,
-                &format!(
-                    "value reference {vr} does not exist in {} (valid: 0 to {})",
-                    self.spec.name,
-                    self.spec.variables.len().saturating_sub(1)
-                ),
-            ));
-        };
-        if variable.kind != kind {
-            return Err(self.error(
-                function,
-                &format!("value reference {vr} ({}) is of type {}, not {}", variable.name, variable.kind.name(), kind.name()),
-            ));
+        match self.spec.variable(vr) {
+            Some(variable) if variable.kind == kind => Ok(variable),
+            found => Err(self.refuse_lookup(function, vr, kind, found)),
         }
-        Ok(variable)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_lookup(&self, function: Function, vr: fmi2ValueReference, kind: Type, found: Option<&Variable>) -> fmi2Status {
+        let message = match found {
+            None => format!(
+                "value reference {vr} does not exist in {} (valid: 0 to {})",
+                self.spec.name,
+                self.spec.variables.len().saturating_sub(1)
+            ),
+            Some(variable) => {
+                format!("value reference {vr} ({}) is of type {}, not {}", variable.name, variable.kind.name(), kind.name())
+            }
+        };
+        self.error(function, &message)
     }
 
     fn refresh_outputs(&mut self) {
@@ -293,11 +302,11 @@ impl Instance {
         }
     }
 
-    pub fn get(&mut self, function: Function, vrs: &[fmi2ValueReference], mut out: Outgoing) -> fmi2Status {
-        let kind = out.kind();
+    /// Reads the values of `vrs` into `out` (of the same length).
+    pub fn get<T: HostValue>(&mut self, function: Function, vrs: &[fmi2ValueReference], out: &mut [T::C]) -> fmi2Status {
         // All references are checked before anything is written.
         for &vr in vrs {
-            if let Err(status) = self.lookup(function, vr, kind) {
+            if let Err(status) = self.lookup(function, vr, T::KIND) {
                 return status;
             }
         }
@@ -305,47 +314,49 @@ impl Instance {
             self.refresh_outputs();
         }
         let values = self.values.as_slice();
-        for (i, &vr) in vrs.iter().enumerate() {
-            out.put(i, values[vr as usize]);
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = T::from_store(values[vr as usize]);
         }
         fmi2Status::fmi2OK
     }
 
-    /// Why `variable` cannot be set in the current state, if it cannot.
-    fn refuse_setting(&self, variable: &Variable) -> Option<String> {
-        let before_initialization_ends =
-            matches!(self.state, InstanceState::Instantiated | InstanceState::InitializationMode);
-        let allowed = if variable.causality == Causality::Input {
+    /// Whether `variable` may be set in the current state.
+    #[inline]
+    fn settable(&self, variable: &Variable) -> bool {
+        if variable.causality == Causality::Input {
             true
-        } else if before_initialization_ends {
+        } else if matches!(self.state, InstanceState::Instantiated | InstanceState::InitializationMode) {
             variable.initial == Some(Initial::Exact)
         } else {
             variable.causality == Causality::Parameter && variable.variability == Variability::Tunable
-        };
-        if allowed {
-            return None;
         }
-        Some(if variable.initial == Some(Initial::Calculated) {
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_setting(&self, function: Function, variable: &Variable) -> fmi2Status {
+        let reason = if variable.initial == Some(Initial::Calculated) {
             format!("{} is computed by the model and cannot be set", variable.name)
         } else {
             format!("{} can only be set before initialization ends (state is {})", variable.name, self.state.name())
-        })
+        };
+        self.error(function, &reason)
     }
 
-    pub fn set(&mut self, function: Function, vrs: &[fmi2ValueReference], incoming: Incoming) -> fmi2Status {
-        let kind = incoming.kind();
+    /// Stores `incoming` (of the same length as `vrs`) after checking all.
+    pub fn set<T: HostValue>(&mut self, function: Function, vrs: &[fmi2ValueReference], incoming: &[T::C]) -> fmi2Status {
         let mut parameter_changed = false;
         // Every value is checked before any is stored: a refused call
         // changes nothing.
-        for (i, &vr) in vrs.iter().enumerate() {
-            let variable = match self.lookup(function, vr, kind) {
+        for (&vr, &value) in vrs.iter().zip(incoming) {
+            let variable = match self.lookup(function, vr, T::KIND) {
                 Ok(variable) => variable,
                 Err(status) => return status,
             };
-            if let Some(reason) = self.refuse_setting(variable) {
-                return self.error(function, &reason);
+            if !self.settable(variable) {
+                return self.refuse_setting(function, variable);
             }
-            if let Err(reason) = variable.check(incoming.value(i)) {
+            if let Err(reason) = variable.check(T::to_store(value)) {
                 return self.error(function, &format!("{reason}; the value was not applied"));
             }
             parameter_changed |= variable.causality == Causality::Parameter;
@@ -355,8 +366,8 @@ impl Instance {
         let check_now = parameter_changed && self.state == InstanceState::StepComplete;
         let previous = check_now.then(|| self.values.clone());
         let values = self.values.as_mut_slice();
-        for (i, &vr) in vrs.iter().enumerate() {
-            values[vr as usize] = incoming.value(i);
+        for (&vr, &value) in vrs.iter().zip(incoming) {
+            values[vr as usize] = T::to_store(value);
         }
         if let Some(previous) = previous
             && let Err(message) = self.model.validate(&self.values)

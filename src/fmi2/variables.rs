@@ -241,6 +241,9 @@ impl Variable {
     }
 
     /// Checks a value against type and range; the error names the variable.
+    /// The test is on the hot path of every setter; the message is built
+    /// out of line, only when needed.
+    #[inline]
     pub fn check(&self, value: f64) -> Result<(), String> {
         let within = |b: &Option<Bound>, above: bool| match b {
             None => true,
@@ -255,12 +258,15 @@ impl Variable {
                 Type::Integer => value.fract() == 0.0,
                 Type::Boolean => value == 0.0 || value == 1.0,
             };
-        if valid {
-            return Ok(());
-        }
+        if valid { Ok(()) } else { Err(self.invalid_value_message(value)) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn invalid_value_message(&self, value: f64) -> String {
         let range = self.range_text();
         let requirement = if range.is_empty() { "finite".to_string() } else { format!("finite and {range}") };
-        Err(format!("{} = {} is invalid: it must be {}", self.name, format_number(value), requirement))
+        format!("{} = {} is invalid: it must be {}", self.name, format_number(value), requirement)
     }
 }
 
