@@ -27,6 +27,16 @@ impl SampleClock {
         INSTANT_TOLERANCE * t.abs().max(1.0)
     }
 
+    /// The clock's complete state (period, first sample instant, index of
+    /// the next sample), for saving and restoring it.
+    pub fn parts(&self) -> (f64, f64, u64) {
+        (self.period, self.first_sample, self.next_index)
+    }
+
+    pub fn from_parts((period, first_sample, next_index): (f64, f64, u64)) -> Self {
+        Self { period, first_sample, next_index }
+    }
+
     /// The n-th sample instant.
     pub fn instant(&self, n: u64) -> f64 {
         self.first_sample + n as f64 * self.period

@@ -154,7 +154,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 known.join(", ")
             ));
         };
-        let instance = Box::new(Instance::new(spec, c_name, logger, loggingOn != fmi2False));
+        let instance = Box::new(Instance::new(spec, guid, c_name, logger, loggingOn != fmi2False));
         Some(Box::into_raw(instance) as fmi2Component)
     });
     outcome.ok().flatten().unwrap_or(ptr::null_mut())
@@ -381,28 +381,115 @@ unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -
     unsafe { call(c, function, |instance| instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))) }
 }
 
+// ---------------------------------------------------------------------------
+// FMU state: a snapshot is kept in its serialized form (see `snapshot`), in a
+// box marked so that a pointer that is not one of ours is refused.
+
+const FMU_STATE_MAGIC: u64 = 0x464a_4d5f_5354_4154; // "FJM_STAT"
+
+struct FmuState {
+    magic: u64,
+    bytes: Vec<u8>,
+}
+
+/// The snapshot behind `state`, or `None` for NULL or a foreign pointer.
+///
+/// # Safety
+/// `state` must be NULL or point to readable memory of an `FmuState`.
+unsafe fn fmu_state<'a>(state: fmi2FMUstate) -> Option<&'a mut FmuState> {
+    let state = state as *mut FmuState;
+    if state.is_null() || unsafe { (*state).magic } != FMU_STATE_MAGIC {
+        return None;
+    }
+    Some(unsafe { &mut *state })
+}
+
+/// Stores `bytes` in `*FMUstate`: into the state already there if the host
+/// passes one back (as the standard allows), else into a new one.
+///
+/// # Safety
+/// `FMUstate` must be valid for reads and writes.
+unsafe fn store_fmu_state(instance: &Instance, function: Function, FMUstate: *mut fmi2FMUstate, bytes: Vec<u8>) -> fmi2Status {
+    let existing = unsafe { *FMUstate };
+    if existing.is_null() {
+        let state = Box::new(FmuState { magic: FMU_STATE_MAGIC, bytes });
+        unsafe { *FMUstate = Box::into_raw(state) as fmi2FMUstate };
+        return fmi2OK;
+    }
+    match unsafe { fmu_state(existing) } {
+        Some(state) => {
+            state.bytes = bytes;
+            fmi2OK
+        }
+        None => instance.error(function, "*FMUstate is neither NULL nor an FMU state of this library"),
+    }
+}
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::GetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::GetFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            store_fmu_state(instance, function, FMUstate, instance.save())
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::SetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::SetFMUstate;
+    unsafe {
+        call(c, function, |instance| match fmu_state(FMUstate) {
+            Some(state) => instance.restore(function, &state.bytes),
+            None => instance.error(function, "FMUstate is NULL or not an FMU state of this library"),
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::FreeFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::FreeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            if (*FMUstate).is_null() {
+                return fmi2OK; // nothing to free
+            }
+            match fmu_state(*FMUstate) {
+                Some(state) => {
+                    state.magic = 0;
+                    drop(Box::from_raw(state as *mut FmuState));
+                    *FMUstate = std::ptr::null_mut();
+                    fmi2OK
+                }
+                None => instance.error(function, "*FMUstate is not an FMU state of this library"),
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    let _ = (FMUstate, size);
-    unsafe { not_provided(c, Function::SerializedFMUstateSize, "canSerializeFMUstate=\"false\"") }
+    let function = Function::SerializedFMUstateSize;
+    unsafe {
+        call(c, function, |instance| {
+            if size.is_null() {
+                return null_argument(instance, function, "size");
+            }
+            match fmu_state(FMUstate) {
+                Some(state) => {
+                    *size = state.bytes.len();
+                    fmi2OK
+                }
+                None => instance.error(function, "FMUstate is NULL or not an FMU state of this library"),
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -412,8 +499,25 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    let _ = (FMUstate, serializedState, size);
-    unsafe { not_provided(c, Function::SerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+    let function = Function::SerializeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            let Some(state) = fmu_state(FMUstate) else {
+                return instance.error(function, "FMUstate is NULL or not an FMU state of this library");
+            };
+            if size < state.bytes.len() {
+                return instance.error(
+                    function,
+                    &format!("size {size} is too small: the FMU state needs {} bytes (fmi2SerializedFMUstateSize)", state.bytes.len()),
+                );
+            }
+            let Some(buffer) = array_mut(serializedState as *mut u8, state.bytes.len()) else {
+                return null_argument(instance, function, "serializedState");
+            };
+            buffer.copy_from_slice(&state.bytes);
+            fmi2OK
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -423,8 +527,23 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let _ = (serializedState, size, FMUstate);
-    unsafe { not_provided(c, Function::DeSerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+    let function = Function::DeSerializeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            let Some(bytes) = array(serializedState as *const u8, size) else {
+                return null_argument(instance, function, "serializedState");
+            };
+            // Bytes of another model, another interface version, truncated or
+            // corrupted are refused here, before anything is stored.
+            if let Err(message) = instance.check_snapshot(bytes) {
+                return instance.error(function, &message);
+            }
+            store_fmu_state(instance, function, FMUstate, bytes.to_vec())
+        })
+    }
 }
 
 #[unsafe(no_mangle)]

@@ -10,6 +10,7 @@
 
 use super::logging::{LogCategory, LogFilter};
 use super::model::{Model, ModelSpec, Values};
+use super::snapshot::{self, InstanceSnapshot};
 use super::state::{Function, InstanceState};
 use super::types::*;
 use super::variables::{format_number, Causality, Initial, Type, Variability, Variable};
@@ -55,6 +56,8 @@ impl Logger {
 pub struct Instance {
     pub magic: u64,
     pub spec: &'static ModelSpec,
+    /// The model's GUID, which names its interface in FMU state snapshots.
+    guid: String,
     name: CString,
     logger: Logger,
     filter: LogFilter,
@@ -124,10 +127,11 @@ impl Outgoing<'_> {
 }
 
 impl Instance {
-    pub fn new(spec: &'static ModelSpec, name: CString, logger: Logger, logging_on: bool) -> Self {
+    pub fn new(spec: &'static ModelSpec, guid: String, name: CString, logger: Logger, logging_on: bool) -> Self {
         Self {
             magic: INSTANCE_MAGIC,
             spec,
+            guid,
             name,
             logger,
             filter: LogFilter::at_instantiation(logging_on),
@@ -398,5 +402,45 @@ impl Instance {
 
     pub fn last_successful_time(&self) -> f64 {
         self.last_successful_time
+    }
+
+    /// The instance's complete state in the serialized snapshot format.
+    pub fn save(&self) -> Vec<u8> {
+        let mut model_state = Vec::new();
+        self.model.save_state(&mut model_state);
+        let snapshot = InstanceSnapshot {
+            state: self.state,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+            outputs_stale: self.outputs_stale,
+            values: self.values.as_slice().to_vec(),
+            model_state,
+        };
+        snapshot::encode(self.spec.name, &self.guid, &snapshot)
+    }
+
+    /// Checks that `bytes` are a snapshot this instance can restore,
+    /// returning the decoded snapshot and the model it describes.
+    pub fn check_snapshot(&self, bytes: &[u8]) -> Result<(InstanceSnapshot, Box<dyn Model>), String> {
+        let snapshot = snapshot::decode(bytes, self.spec.name, &self.guid, self.spec.variables.len())?;
+        let mut model = (self.spec.create)();
+        model.restore_state(&snapshot.model_state)?;
+        Ok((snapshot, model))
+    }
+
+    /// Restores a snapshot; on error the instance is unchanged.
+    pub fn restore(&mut self, function: Function, bytes: &[u8]) -> fmi2Status {
+        match self.check_snapshot(bytes) {
+            Ok((snapshot, model)) => {
+                self.state = snapshot.state;
+                self.time = snapshot.time;
+                self.last_successful_time = snapshot.last_successful_time;
+                self.outputs_stale = snapshot.outputs_stale;
+                self.values.as_mut_slice().copy_from_slice(&snapshot.values);
+                self.model = model;
+                fmi2Status::fmi2OK
+            }
+            Err(message) => self.error(function, &format!("{message}; the instance was left as it was")),
+        }
     }
 }

@@ -14,6 +14,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod package;
+pub mod snapshot;
 pub mod state;
 pub mod types;
 pub mod units;

@@ -83,6 +83,16 @@ pub trait Model: Send {
     /// Advances the model from `time` to `time + step` with the inputs held.
     /// On error nothing in `values` or `self` may have changed.
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;
+
+    /// Appends the model's internal state (anything not in the value
+    /// store) to an FMU state snapshot, in an explicit encoding.
+    fn save_state(&self, _out: &mut Vec<u8>) {}
+
+    /// Restores what `save_state` wrote. Called on a fresh model; an error
+    /// leaves the instance as it was.
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        if bytes.is_empty() { Ok(()) } else { Err(format!("{} bytes of model state for a model that keeps none", bytes.len())) }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -126,7 +126,7 @@ fn render(spec: &ModelSpec, guid: &str) -> String {
          canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
          maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
          canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>",
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>",
         escape(spec.name)
     );
 

@@ -1,7 +1,9 @@
 //! Variable declarations shared by both controller FMUs, declared once so
 //! that the two FMUs present the same interface for the same quantity.
 
+use crate::control::SampleClock;
 use crate::fmi2::Variable;
+use crate::fmi2::snapshot::Reader;
 
 // Measured plant state: named like the plant's outputs so that connecting
 // the FMUs is name-to-name.
@@ -44,3 +46,22 @@ pub const MODEL_I: Variable = Variable::real("I", "Link inertia assumed by the l
 pub const MODEL_J: Variable = Variable::real("J", "Motor inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
 pub const MODEL_K: Variable =
     Variable::real("k", "Joint stiffness assumed by the law").parameter(50.0).above(0.0).unit("N.m/rad");
+
+/// Appends a controller's sample clock to an FMU state snapshot:
+/// period (f64), first sample instant (f64), next sample index (u64).
+pub fn save_clock(clock: &SampleClock, out: &mut Vec<u8>) {
+    let (period, first_sample, next_index) = clock.parts();
+    out.extend_from_slice(&period.to_le_bytes());
+    out.extend_from_slice(&first_sample.to_le_bytes());
+    out.extend_from_slice(&next_index.to_le_bytes());
+}
+
+/// Reads back what `save_clock` wrote.
+pub fn restore_clock(bytes: &[u8]) -> Result<SampleClock, String> {
+    let mut reader = Reader::new(bytes);
+    let parts = (reader.f64("sample period")?, reader.f64("first sample time")?, reader.u64("next sample index")?);
+    if !reader.is_empty() || !(parts.0 >= 0.0 && parts.1.is_finite()) {
+        return Err("the controller's sample clock in the FMU state is malformed".into());
+    }
+    Ok(SampleClock::from_parts(parts))
+}

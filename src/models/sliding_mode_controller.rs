@@ -110,4 +110,13 @@ impl Model for SlidingModeModel {
         self.clock.leave(time);
         Ok(())
     }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        save_clock(&self.clock, out);
+    }
+
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.clock = restore_clock(bytes)?;
+        Ok(())
+    }
 }

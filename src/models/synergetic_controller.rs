@@ -112,4 +112,13 @@ impl Model for SynergeticModel {
         self.clock.leave(time);
         Ok(())
     }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        save_clock(&self.clock, out);
+    }
+
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.clock = restore_clock(bytes)?;
+        Ok(())
+    }
 }
