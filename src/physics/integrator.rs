@@ -18,13 +18,26 @@ pub enum StepError {
     InvalidStepSize(f64),
     /// The solution left the finite numbers (inputs far too large).
     NonFiniteState,
+    /// h / max_step asks for more than [`MAX_SUBSTEPS`] sub-steps, which
+    /// would take unbounded time (a huge h, or a tiny max_step).
+    TooManySubsteps { h: f64, max_step: f64 },
 }
+
+/// The most sub-steps one step may take: about half a second of computing
+/// for the plant (measured 0.57 s). A host asking for more (h = 1e300, or
+/// max_step = 1e-300) gets an error in bounded time instead of a process
+/// that hangs.
+pub const MAX_SUBSTEPS: u64 = 10_000_000;
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             StepError::InvalidStepSize(h) => write!(f, "step size {h} is not a positive finite number"),
             StepError::NonFiniteState => write!(f, "the state became non-finite during the step"),
+            StepError::TooManySubsteps { h, max_step } => write!(
+                f,
+                "a step of {h} s with sub-steps of at most {max_step} s needs more than {MAX_SUBSTEPS} sub-steps; take shorter steps or a larger max_step"
+            ),
         }
     }
 }
@@ -44,23 +57,27 @@ impl Rk4 {
     }
 
     /// Advances `x` by `h` under the autonomous right-hand side `f`.
-    /// On error `x` is unchanged.
+    /// On error `x` is unchanged. Takes bounded time: at most
+    /// [`MAX_SUBSTEPS`] sub-steps, and it stops at the first sub-step whose
+    /// result is not finite (a non-finite state never becomes finite again).
     pub fn step(&self, x: &mut State, h: f64, f: impl Fn(&State) -> State) -> Result<(), StepError> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(StepError::InvalidStepSize(h));
         }
         let n = self.substeps(h);
+        if n > MAX_SUBSTEPS {
+            return Err(StepError::TooManySubsteps { h, max_step: self.max_step });
+        }
         let dt = h / n as f64;
         let mut y = *x;
         for _ in 0..n {
             y = rk4_substep(&y, dt, &f);
+            if !y.iter().all(|v| v.is_finite()) {
+                return Err(StepError::NonFiniteState);
+            }
         }
-        if y.iter().all(|v| v.is_finite()) {
-            *x = y;
-            Ok(())
-        } else {
-            Err(StepError::NonFiniteState)
-        }
+        *x = y;
+        Ok(())
     }
 }
 
@@ -125,6 +142,27 @@ mod tests {
         }
         assert_eq!(solver.step(&mut x, 1e-3, |_| [f64::INFINITY; 4]), Err(StepError::NonFiniteState));
         assert_eq!(x, [1.0, 2.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn refuses_steps_that_would_take_unbounded_time() {
+        // Each of these used to loop for (nearly) ever: u64::MAX sub-steps.
+        let p = FlexibleJointParams::PAPER;
+        let mut x = [1.0, 2.0, 3.0, 4.0];
+        for (max_step, h) in [(1e-3, 1e300), (1e-300, 1e-3), (1e-3, 1e5)] {
+            let started = std::time::Instant::now();
+            let result = Rk4 { max_step }.step(&mut x, h, |s| p.derivative(s, 0.0, 0.0));
+            assert!(matches!(result, Err(StepError::TooManySubsteps { .. })), "{result:?}");
+            assert!(started.elapsed().as_secs_f64() < 0.1);
+        }
+        assert_eq!(x, [1.0, 2.0, 3.0, 4.0]);
+        // The largest allowed number of sub-steps is still taken.
+        assert_eq!(Rk4 { max_step: 1e-3 }.substeps(1e4), MAX_SUBSTEPS);
+        // A state that leaves the finite numbers stops the step at once.
+        let started = std::time::Instant::now();
+        let result = Rk4 { max_step: 1e-3 }.step(&mut x, 1e3, |_| [f64::MAX; 4]);
+        assert_eq!(result, Err(StepError::NonFiniteState));
+        assert!(started.elapsed().as_secs_f64() < 0.1);
     }
 
     #[test]
