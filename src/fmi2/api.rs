@@ -382,46 +382,27 @@ unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -
 }
 
 // ---------------------------------------------------------------------------
-// FMU state: a snapshot is kept in its serialized form (see `snapshot`), in a
-// box marked so that a pointer that is not one of ours is refused.
+// FMU state: a snapshot is kept in its serialized form (see `snapshot`) by
+// the instance that made it (`Instance::keep_fmu_state`). A handle the host
+// passes in is looked up among that instance's states before anything is
+// read through it, so a foreign pointer, a freed state or another
+// instance's state is refused; states the host has not freed are freed
+// with the instance.
 
-const FMU_STATE_MAGIC: u64 = 0x464a_4d5f_5354_4154; // "FJM_STAT"
-
-struct FmuState {
-    magic: u64,
-    bytes: Vec<u8>,
-}
-
-/// The snapshot behind `state`, or `None` for NULL or a foreign pointer.
-///
-/// # Safety
-/// `state` must be NULL or point to readable memory of an `FmuState`.
-unsafe fn fmu_state<'a>(state: fmi2FMUstate) -> Option<&'a mut FmuState> {
-    let state = state as *mut FmuState;
-    if state.is_null() || unsafe { (*state).magic } != FMU_STATE_MAGIC {
-        return None;
-    }
-    Some(unsafe { &mut *state })
-}
+const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state belongs to the instance that made it; serialize it to move it to another)";
 
 /// Stores `bytes` in `*FMUstate`: into the state already there if the host
 /// passes one back (as the standard allows), else into a new one.
 ///
 /// # Safety
 /// `FMUstate` must be valid for reads and writes.
-unsafe fn store_fmu_state(instance: &Instance, function: Function, FMUstate: *mut fmi2FMUstate, bytes: Vec<u8>) -> fmi2Status {
-    let existing = unsafe { *FMUstate };
-    if existing.is_null() {
-        let state = Box::new(FmuState { magic: FMU_STATE_MAGIC, bytes });
-        unsafe { *FMUstate = Box::into_raw(state) as fmi2FMUstate };
-        return fmi2OK;
-    }
-    match unsafe { fmu_state(existing) } {
-        Some(state) => {
-            state.bytes = bytes;
+unsafe fn store_fmu_state(instance: &mut Instance, function: Function, FMUstate: *mut fmi2FMUstate, bytes: Vec<u8>) -> fmi2Status {
+    match instance.keep_fmu_state(unsafe { *FMUstate }, bytes) {
+        Some(handle) => {
+            unsafe { *FMUstate = handle };
             fmi2OK
         }
-        None => instance.error(function, "*FMUstate is neither NULL nor an FMU state of this library"),
+        None => instance.error(function, "*FMUstate is neither NULL nor an FMU state of this instance"),
     }
 }
 
@@ -433,7 +414,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
             if FMUstate.is_null() {
                 return null_argument(instance, function, "FMUstate");
             }
-            store_fmu_state(instance, function, FMUstate, instance.save())
+            let bytes = instance.save();
+            store_fmu_state(instance, function, FMUstate, bytes)
         })
     }
 }
@@ -442,9 +424,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     let function = Function::SetFMUstate;
     unsafe {
-        call(c, function, |instance| match fmu_state(FMUstate) {
-            Some(state) => instance.restore(function, &state.bytes),
-            None => instance.error(function, "FMUstate is NULL or not an FMU state of this library"),
+        call(c, function, |instance| match instance.fmu_state(FMUstate) {
+            Some(state) => {
+                let bytes = state.bytes.clone();
+                instance.restore(function, &bytes)
+            }
+            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
         })
     }
 }
@@ -460,14 +445,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
             if (*FMUstate).is_null() {
                 return fmi2OK; // nothing to free
             }
-            match fmu_state(*FMUstate) {
-                Some(state) => {
-                    state.magic = 0;
-                    drop(Box::from_raw(state as *mut FmuState));
-                    *FMUstate = std::ptr::null_mut();
-                    fmi2OK
-                }
-                None => instance.error(function, "*FMUstate is not an FMU state of this library"),
+            if instance.free_fmu_state(*FMUstate) {
+                *FMUstate = ptr::null_mut();
+                fmi2OK
+            } else {
+                instance.error(function, &format!("*FMUstate {NOT_OURS}"))
             }
         })
     }
@@ -481,12 +463,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: 
             if size.is_null() {
                 return null_argument(instance, function, "size");
             }
-            match fmu_state(FMUstate) {
+            match instance.fmu_state(FMUstate) {
                 Some(state) => {
                     *size = state.bytes.len();
                     fmi2OK
                 }
-                None => instance.error(function, "FMUstate is NULL or not an FMU state of this library"),
+                None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
             }
         })
     }
@@ -502,16 +484,17 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     let function = Function::SerializeFMUstate;
     unsafe {
         call(c, function, |instance| {
-            let Some(state) = fmu_state(FMUstate) else {
-                return instance.error(function, "FMUstate is NULL or not an FMU state of this library");
+            let Some(state) = instance.fmu_state(FMUstate) else {
+                return instance.error(function, &format!("FMUstate {NOT_OURS}"));
             };
-            if size < state.bytes.len() {
+            let needed = state.bytes.len();
+            if size < needed {
                 return instance.error(
                     function,
-                    &format!("size {size} is too small: the FMU state needs {} bytes (fmi2SerializedFMUstateSize)", state.bytes.len()),
+                    &format!("size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"),
                 );
             }
-            let Some(buffer) = array_mut(serializedState as *mut u8, state.bytes.len()) else {
+            let Some(buffer) = array_mut(serializedState as *mut u8, needed) else {
                 return null_argument(instance, function, "serializedState");
             };
             buffer.copy_from_slice(&state.bytes);

@@ -14,7 +14,7 @@ use super::snapshot::{self, InstanceSnapshot};
 use super::state::{Function, InstanceState};
 use super::types::*;
 use super::variables::{format_number, Causality, Initial, Type, Variability, Variable};
-use std::ffi::{c_char, CString};
+use std::ffi::{c_char, c_void, CString};
 
 /// Written into every live instance and cleared when it is freed, so that a
 /// pointer that is not one of our instances is refused instead of used.
@@ -53,6 +53,16 @@ impl Logger {
     }
 }
 
+/// An FMU state handed to the host (`fmi2GetFMUstate`,
+/// `fmi2DeSerializeFMUstate`): a snapshot in its serialized form. It belongs
+/// to the instance that made it; the host's handle is the address of its
+/// box, which is only ever compared with the instance's own states, never
+/// dereferenced, so a foreign, stale or other instance's handle is refused
+/// without being read.
+pub struct FmuState {
+    pub bytes: Vec<u8>,
+}
+
 pub struct Instance {
     pub magic: u64,
     pub spec: &'static ModelSpec,
@@ -69,6 +79,9 @@ pub struct Instance {
     /// next read.
     outputs_stale: bool,
     model: Box<dyn Model>,
+    /// The FMU states this instance handed out and the host has not freed;
+    /// those left are freed with the instance.
+    fmu_states: Vec<Box<FmuState>>,
 }
 
 // SAFETY: the only non-Send field is the host's environment pointer, which
@@ -141,6 +154,7 @@ impl Instance {
             values: Values::from_start_values(spec.variables),
             outputs_stale: true,
             model: (spec.create)(),
+            fmu_states: Vec::new(),
         }
     }
 
@@ -240,8 +254,8 @@ impl Instance {
         fmi2Status::fmi2OK
     }
 
-    /// Back to the state right after instantiation, keeping the logger and
-    /// the log filter.
+    /// Back to the state right after instantiation, keeping the logger, the
+    /// log filter and the FMU states (a host may restore one after a reset).
     pub fn reset(&mut self) -> fmi2Status {
         self.state = InstanceState::Instantiated;
         self.time = 0.0;
@@ -420,12 +434,70 @@ impl Instance {
     }
 
     /// Checks that `bytes` are a snapshot this instance can restore,
-    /// returning the decoded snapshot and the model it describes.
+    /// returning the decoded snapshot and the model it describes. Beyond the
+    /// format (`snapshot::decode`), what the bytes say must be something
+    /// this instance could have saved: a state in which `fmi2GetFMUstate`
+    /// is allowed (no other state could be left again: from *step in
+    /// progress* not even `fmi2FreeInstance` is allowed), every value valid
+    /// for its variable, and, once initialization is over, the parameters
+    /// valid together. Only a host that forges bytes with a correct
+    /// checksum can fail these checks.
     pub fn check_snapshot(&self, bytes: &[u8]) -> Result<(InstanceSnapshot, Box<dyn Model>), String> {
         let snapshot = snapshot::decode(bytes, self.spec.name, &self.guid, self.spec.variables.len())?;
+        if !Function::GetFMUstate.allowed_in(snapshot.state) {
+            return Err(format!("the FMU state is in state {}, in which no FMU state can be saved", snapshot.state.name()));
+        }
+        let values = Values::from_slice(&snapshot.values);
+        for (variable, &value) in self.spec.variables.iter().zip(values.as_slice()) {
+            variable.check(value).map_err(|reason| format!("the FMU state holds an invalid value: {reason}"))?;
+        }
         let mut model = (self.spec.create)();
+        if !matches!(snapshot.state, InstanceState::Instantiated | InstanceState::InitializationMode) {
+            model.validate(&values).map_err(|reason| format!("the FMU state holds invalid parameters: {reason}"))?;
+        }
         model.restore_state(&snapshot.model_state)?;
         Ok((snapshot, model))
+    }
+
+    /// Keeps `bytes` as an FMU state of this instance: in `existing` if the
+    /// host passes one of ours back (the standard allows reusing it), else
+    /// in a new one. Returns the handle, or `None` if `existing` is neither
+    /// NULL nor one of this instance's FMU states.
+    pub fn keep_fmu_state(&mut self, existing: *mut c_void, bytes: Vec<u8>) -> Option<*mut c_void> {
+        if existing.is_null() {
+            let mut state = Box::new(FmuState { bytes });
+            let handle = &mut *state as *mut FmuState as *mut c_void;
+            self.fmu_states.push(state);
+            return Some(handle);
+        }
+        let index = self.fmu_state_index(existing)?;
+        self.fmu_states[index].bytes = bytes;
+        Some(existing)
+    }
+
+    fn fmu_state_index(&self, handle: *const c_void) -> Option<usize> {
+        self.fmu_states.iter().position(|state| std::ptr::eq(&**state as *const FmuState as *const c_void, handle))
+    }
+
+    /// The FMU state behind `handle` if it is one of this instance's.
+    pub fn fmu_state(&self, handle: *const c_void) -> Option<&FmuState> {
+        self.fmu_state_index(handle).map(|index| &*self.fmu_states[index])
+    }
+
+    /// Frees one of this instance's FMU states; false if `handle` is not one.
+    pub fn free_fmu_state(&mut self, handle: *const c_void) -> bool {
+        match self.fmu_state_index(handle) {
+            Some(index) => {
+                self.fmu_states.swap_remove(index);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// How many FMU states this instance holds for the host.
+    pub fn live_fmu_states(&self) -> usize {
+        self.fmu_states.len()
     }
 
     /// Restores a snapshot; on error the instance is unchanged.

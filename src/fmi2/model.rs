@@ -24,6 +24,11 @@ impl Values {
         Values(variables.iter().map(|v| v.start.unwrap_or(0.0)).collect())
     }
 
+    /// A store holding `values`, by value reference.
+    pub fn from_slice(values: &[f64]) -> Self {
+        Values(values.into())
+    }
+
     pub fn as_slice(&self) -> &[f64] {
         &self.0
     }
