@@ -51,11 +51,30 @@ impl SampleClock {
     }
 
     /// Time leaves `t`: the next sample is the first instant after `t`.
+    ///
+    /// Takes bounded time for any `t`: the index is computed, then corrected
+    /// for rounding by a few comparisons (counting sample by sample took
+    /// t / Ts iterations, for ever once a host stepped to t = 1e300). Beyond
+    /// 2^53 periods the instants are no longer distinct f64 numbers, and the
+    /// index is only approximately the first after `t`; past u64::MAX
+    /// periods it saturates and every call samples.
     pub fn leave(&mut self, t: f64) {
         if self.period > 0.0 {
-            while self.instant(self.next_index) <= t + Self::slack(t) {
-                self.next_index += 1;
+            let reached = t + Self::slack(t);
+            let old = self.next_index;
+            let estimate = ((reached - self.first_sample) / self.period).floor() + 1.0;
+            // `as` saturates: NaN gives 0, beyond u64 gives u64::MAX.
+            let mut n = if estimate > old as f64 { estimate as u64 } else { old };
+            for _ in 0..8 {
+                if n > old && self.instant(n - 1) > reached {
+                    n -= 1;
+                } else if self.instant(n) <= reached && n < u64::MAX {
+                    n += 1;
+                } else {
+                    break;
+                }
             }
+            self.next_index = n;
         }
     }
 }
@@ -83,6 +102,59 @@ mod tests {
         for (got, want) in samples.iter().zip(expected) {
             assert!((got - want).abs() < 1e-12, "{samples:?}");
         }
+    }
+
+    /// What `leave` computes, counted sample by sample: the first index at
+    /// or after the current one whose instant lies after `t`.
+    fn counted(clock: &SampleClock, t: f64) -> u64 {
+        let mut n = clock.next_index;
+        while clock.instant(n) <= t + SampleClock::slack(t) {
+            n += 1;
+        }
+        n
+    }
+
+    #[test]
+    fn leaving_gives_the_first_instant_after_t_as_counting_does() {
+        // Host times as sums of rounded steps, as integer nanoseconds, and
+        // long jumps; several periods and start times.
+        for (period, start) in [(0.005, 0.0), (0.001, 0.3), (1e-4, -2.0), (0.1, 1e-9), (3e-3, 1e6)] {
+            let mut clock = SampleClock::new(period, start);
+            let mut t = start;
+            for k in 0..3000u64 {
+                let h = match k % 7 {
+                    0 => period,
+                    1 => 1e-3,
+                    2 => period * 2.5,
+                    3 => 1e-9 * ((k * 997) % 10_000) as f64,
+                    4 => period * 1000.0,
+                    _ => 7e-4,
+                };
+                t = if k % 2 == 0 { t + h } else { start + (((t - start + h) * 1e9).round() * 1e-9) };
+                let expected = counted(&clock, t);
+                clock.leave(t);
+                assert_eq!(clock.next_index, expected, "period {period}, start {start}, t {t}");
+                assert!(clock.instant(clock.next_index) > t + SampleClock::slack(t));
+            }
+        }
+    }
+
+    #[test]
+    fn leaving_a_huge_time_takes_no_time() {
+        for t in [1e6, 1e15, 1e300, f64::MAX] {
+            let mut clock = SampleClock::new(0.005, 0.0);
+            let started = std::time::Instant::now();
+            clock.leave(t);
+            assert!(started.elapsed().as_secs_f64() < 0.01, "t = {t}");
+            // Past u64::MAX periods (t > 9e16 s here) the index saturates and
+            // every instant counts as a sample.
+            if t < 1e16 {
+                assert!(!clock.is_sample_due(t * (1.0 - 1e-6)), "t = {t}");
+            }
+        }
+        let mut clock = SampleClock::new(0.005, 0.0);
+        clock.leave(1e6);
+        assert_eq!(clock.next_index, 200_000_001);
     }
 
     #[test]
