@@ -175,3 +175,30 @@ fn the_genuine_snapshot_of_every_reachable_state_is_accepted() {
         }
     }
 }
+
+#[test]
+fn a_controller_fed_absurd_inputs_computes_nan_and_its_state_still_restores() {
+    // Inputs accept any finite value; 1e308 makes the laws compute NaN and
+    // inf. GetFMUstate used to succeed and SetFMUstate of that same state to
+    // fail ("non-finite numbers").
+    for model in ["SynergeticController", "SlidingModeController"] {
+        let mut fmu = Fmu::new(model);
+        fmu.initialize(0.0, &[]);
+        assert_eq!(fmu.set_reals(&[("q1", 1e308), ("dq2", -1e308)]), fmi2OK);
+        let outputs = fmu.get_reals(&["tau", "tau_cmd"]);
+        assert!(outputs.iter().any(|v| !v.is_finite()), "{model}: {outputs:?}");
+        let mut state = ptr::null_mut();
+        unsafe {
+            assert_eq!(fmi2GetFMUstate(fmu.c, &mut state), fmi2OK);
+            assert_eq!(fmu.step(1e-3), fmi2OK);
+            assert_eq!(fmi2SetFMUstate(fmu.c, state), fmi2OK, "{model}: {:?}", fmu.log.all());
+        }
+        fmu.time = 0.0;
+        let bytes = fmu.snapshot().unwrap();
+        let (status, _) = deserialize(&fmu, &bytes);
+        assert_eq!(status, fmi2OK, "{model}: {:?}", fmu.log.all());
+        let restored = fmu.get_reals(&["tau", "tau_cmd"]);
+        assert_eq!(format!("{restored:?}"), format!("{outputs:?}"), "{model}");
+        assert_eq!(fmu.step(1e-3), fmi2OK);
+    }
+}

@@ -438,10 +438,12 @@ impl Instance {
     /// format (`snapshot::decode`), what the bytes say must be something
     /// this instance could have saved: a state in which `fmi2GetFMUstate`
     /// is allowed (no other state could be left again: from *step in
-    /// progress* not even `fmi2FreeInstance` is allowed), every value valid
-    /// for its variable, and, once initialization is over, the parameters
-    /// valid together. Only a host that forges bytes with a correct
-    /// checksum can fail these checks.
+    /// progress* not even `fmi2FreeInstance` is allowed), every value a host
+    /// can set valid for its variable (computed outputs may be anything,
+    /// NaN included: a law fed absurd inputs computes NaN, and its state
+    /// must still restore), and, once initialization is over, the
+    /// parameters valid together. Only a host that forges bytes with a
+    /// correct checksum can fail these checks.
     pub fn check_snapshot(&self, bytes: &[u8]) -> Result<(InstanceSnapshot, Box<dyn Model>), String> {
         let snapshot = snapshot::decode(bytes, self.spec.name, &self.guid, self.spec.variables.len())?;
         if !Function::GetFMUstate.allowed_in(snapshot.state) {
@@ -449,7 +451,11 @@ impl Instance {
         }
         let values = Values::from_slice(&snapshot.values);
         for (variable, &value) in self.spec.variables.iter().zip(values.as_slice()) {
-            variable.check(value).map_err(|reason| format!("the FMU state holds an invalid value: {reason}"))?;
+            let settable = matches!(variable.causality, Causality::Input | Causality::Parameter)
+                || variable.initial == Some(Initial::Exact);
+            if settable {
+                variable.check(value).map_err(|reason| format!("the FMU state holds an invalid value: {reason}"))?;
+            }
         }
         let mut model = (self.spec.create)();
         if !matches!(snapshot.state, InstanceState::Instantiated | InstanceState::InitializationMode) {

@@ -169,8 +169,11 @@ pub fn decode(bytes: &[u8], model_name: &str, guid: &str, value_count: usize) ->
     if !reader.is_empty() {
         return Err("the bytes hold more than one FMU state".into());
     }
-    if !(time.is_finite() && last_successful_time.is_finite() && values.iter().all(|v| v.is_finite())) {
-        return Err("the FMU state holds non-finite numbers".into());
+    // Values are not checked here: a computed output may legitimately be
+    // NaN or infinite (a controller fed absurd inputs); the instance checks
+    // every value a host could have set against its declaration.
+    if !(time.is_finite() && last_successful_time.is_finite()) {
+        return Err("the FMU state holds a non-finite time".into());
     }
     Ok(InstanceSnapshot { state, time, last_successful_time, outputs_stale, values, model_state })
 }
@@ -196,6 +199,16 @@ mod tests {
     fn round_trip_is_exact() {
         let bytes = encode("Plant", GUID, &sample());
         assert_eq!(decode(&bytes, "Plant", GUID, 3).unwrap(), sample());
+    }
+
+    #[test]
+    fn non_finite_values_round_trip_but_non_finite_times_are_refused() {
+        let mut snapshot = sample();
+        snapshot.values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        let decoded = decode(&encode("Plant", GUID, &snapshot), "Plant", GUID, 3).unwrap();
+        assert!(decoded.values[0].is_nan() && decoded.values[1..] == [f64::INFINITY, f64::NEG_INFINITY]);
+        snapshot.time = f64::NAN;
+        assert!(decode(&encode("Plant", GUID, &snapshot), "Plant", GUID, 3).unwrap_err().contains("non-finite time"));
     }
 
     #[test]
