@@ -1,0 +1,859 @@
+//! Random call sequences: proptest drives the exported FMI functions through
+//! long random sequences of calls with random arguments, good and bad, on up
+//! to three instances of random models at once, and checks every status
+//! against a reference model written here from the standard's state machine
+//! and the README's error policy (independently of src/: it uses only the
+//! models' variable declarations).
+//!
+//! After every call the test checks: the status is the predicted one; the
+//! instance's state is the predicted one; a refusal logged why; every input
+//! and parameter holds the predicted value (a refused call changed nothing,
+//! a restored FMU state restored them); the instance holds exactly the FMU
+//! states the model says it does. After every sequence all instances are
+//! freed and the thread's live heap blocks and bytes are what they were
+//! before it: no sequence leaks.
+//!
+//! CI runs 2,000 sequences of up to 400 calls (about 4 s). A longer run:
+//!     PROPTEST_CASES=20000 cargo test --release --test random_calls -- --nocapture
+
+mod common;
+
+use common::*;
+use flexjoint_fmu::fmi2::api::*;
+use flexjoint_fmu::fmi2::instance::Instance;
+use flexjoint_fmu::fmi2::state::InstanceState;
+use flexjoint_fmu::fmi2::types::*;
+use flexjoint_fmu::fmi2::{Causality, Initial, ModelSpec, Type, Variability, Variable};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+use std::collections::BTreeMap;
+use std::ffi::{c_void, CString};
+use std::ptr;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+use InstanceState as S;
+
+const SLOTS: usize = 3;
+const DEFAULT_CASES: u32 = 2000;
+const MAX_CALLS: usize = 400;
+
+// ---------------------------------------------------------------------------
+// The calls
+
+#[derive(Clone, Debug)]
+enum Op {
+    Instantiate { slot: usize, model: usize, variant: u8 },
+    FreeInstance { slot: usize },
+    SetDebugLogging { slot: usize, on: bool, category: u8 },
+    SetupExperiment { slot: usize, start: u8 },
+    Enter { slot: usize },
+    Exit { slot: usize },
+    Terminate { slot: usize },
+    Reset { slot: usize },
+    Get { slot: usize, kind: u8, vars: Vec<u16>, null: u8 },
+    Set { slot: usize, kind: u8, items: Vec<(u16, u8)>, null: u8 },
+    DoStep { slot: usize, h: u8, point: u8 },
+    Status { slot: usize, function: u8, kind: u8, null: bool },
+    GetFMUstate { slot: usize, target: u8 },
+    SetFMUstate { slot: usize, pick: u8 },
+    FreeFMUstate { slot: usize, pick: u8 },
+    Serialize { slot: usize, pick: u8, size: u8 },
+    Deserialize { slot: usize, pick: u8, damage: u8, reuse: bool },
+    NotProvided { slot: usize, function: u8 },
+    NullInstance { function: u8 },
+    /// The host's ordinary next call for the instance's state (instantiate,
+    /// enter and exit initialization, step, reset after a failed step or
+    /// termination), so that sequences reach every state often.
+    Advance { slot: usize, model: usize, h: u8 },
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    // Mostly the first instance, so that sequences get deep into its life.
+    let slot = prop_oneof![6 => Just(0usize), 2 => Just(1usize), 1 => Just(2usize)];
+    prop_oneof![
+        3 => (slot.clone(), 0..4usize, 0..16u8).prop_map(|(slot, model, variant)| Op::Instantiate { slot, model, variant }),
+        1 => slot.clone().prop_map(|slot| Op::FreeInstance { slot }),
+        1 => (slot.clone(), any::<bool>(), 0..6u8).prop_map(|(slot, on, category)| Op::SetDebugLogging { slot, on, category }),
+        3 => (slot.clone(), 0..4u8).prop_map(|(slot, start)| Op::SetupExperiment { slot, start }),
+        3 => slot.clone().prop_map(|slot| Op::Enter { slot }),
+        3 => slot.clone().prop_map(|slot| Op::Exit { slot }),
+        1 => slot.clone().prop_map(|slot| Op::Terminate { slot }),
+        1 => slot.clone().prop_map(|slot| Op::Reset { slot }),
+        4 => (slot.clone(), 0..4u8, prop::collection::vec(0..40u16, 0..4), 0..6u8)
+            .prop_map(|(slot, kind, vars, null)| Op::Get { slot, kind, vars, null }),
+        8 => (slot.clone(), 0..4u8, prop::collection::vec((0..40u16, any::<u8>()), 0..4), 0..8u8)
+            .prop_map(|(slot, kind, items, null)| Op::Set { slot, kind, items, null }),
+        10 => (slot.clone(), 0..12u8, 0..6u8).prop_map(|(slot, h, point)| Op::DoStep { slot, h, point }),
+        2 => (slot.clone(), 0..5u8, 0..6u8, any::<bool>()).prop_map(|(slot, function, kind, null)| Op::Status { slot, function, kind, null }),
+        3 => (slot.clone(), 0..8u8).prop_map(|(slot, target)| Op::GetFMUstate { slot, target }),
+        3 => (slot.clone(), any::<u8>()).prop_map(|(slot, pick)| Op::SetFMUstate { slot, pick }),
+        2 => (slot.clone(), any::<u8>()).prop_map(|(slot, pick)| Op::FreeFMUstate { slot, pick }),
+        2 => (slot.clone(), any::<u8>(), 0..5u8).prop_map(|(slot, pick, size)| Op::Serialize { slot, pick, size }),
+        2 => (slot.clone(), any::<u8>(), 0..6u8, any::<bool>())
+            .prop_map(|(slot, pick, damage, reuse)| Op::Deserialize { slot, pick, damage, reuse }),
+        1 => (slot.clone(), 0..4u8).prop_map(|(slot, function)| Op::NotProvided { slot, function }),
+        1 => (0..8u8).prop_map(|function| Op::NullInstance { function }),
+        20 => (slot.clone(), 0..4usize, 0..6u8).prop_map(|(slot, model, h)| Op::Advance { slot, model, h }),
+    ]
+}
+
+fn sequence() -> impl Strategy<Value = Vec<Op>> {
+    prop::collection::vec(op(), 1..MAX_CALLS)
+}
+
+// ---------------------------------------------------------------------------
+// The reference model: the standard's state machine and the README's policy
+
+/// Where each function is allowed (FMI 2.0 co-simulation, reachable states).
+fn allowed(function: &str, state: InstanceState) -> bool {
+    let letters = match function {
+        "fmi2SetDebugLogging" | "fmi2FreeInstance" | "fmi2Reset" | "FMUstate" => "INCFT",
+        "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => "I",
+        "fmi2ExitInitializationMode" => "N",
+        "fmi2Terminate" => "CF",
+        "get" | "fmi2GetDirectionalDerivative" => "NCFT",
+        "set" | "fmi2SetRealInputDerivatives" => "INC",
+        "fmi2GetRealOutputDerivatives" => "CFT",
+        "fmi2DoStep" => "C",
+        "status" => "CFT",
+        "fmi2CancelStep" => "",
+        other => panic!("no state rule for {other}"),
+    };
+    let letter = match state {
+        S::Instantiated => 'I',
+        S::InitializationMode => 'N',
+        S::StepComplete => 'C',
+        S::StepFailed => 'F',
+        S::Terminated => 'T',
+        other => panic!("the model never predicts state {other:?}"),
+    };
+    letters.contains(letter)
+}
+
+/// What the instance holds, as far as its observable behaviour goes.
+#[derive(Clone, Debug, PartialEq)]
+struct Predicted {
+    state: InstanceState,
+    time: f64,
+    values: Vec<f64>,
+}
+
+impl Predicted {
+    fn fresh(spec: &ModelSpec) -> Self {
+        Predicted { state: S::Instantiated, time: 0.0, values: spec.variables.iter().map(|v| v.start.unwrap_or(0.0)).collect() }
+    }
+}
+
+/// A declared value check: finite, within min/max (strict where declared
+/// exclusive), integral for Integers, 0 or 1 for Booleans.
+fn valid_value(v: &Variable, x: f64) -> bool {
+    let above = v.min.is_none_or(|b| x > b.value || (!b.exclusive && x == b.value));
+    let below = v.max.is_none_or(|b| x < b.value || (!b.exclusive && x == b.value));
+    let typed = match v.kind {
+        Type::Real => true,
+        Type::Integer => x.fract() == 0.0,
+        Type::Boolean => x == 0.0 || x == 1.0,
+    };
+    x.is_finite() && above && below && typed
+}
+
+fn settable(v: &Variable, state: InstanceState) -> bool {
+    if v.causality == Causality::Input {
+        true
+    } else if matches!(state, S::Instantiated | S::InitializationMode) {
+        v.initial == Some(Initial::Exact)
+    } else {
+        v.causality == Causality::Parameter && v.variability == Variability::Tunable
+    }
+}
+
+/// Parameters valid together: of these models only the sliding mode
+/// controller has a condition no single range states (Routh-Hurwitz).
+fn consistent(model: &str, values: &[f64]) -> bool {
+    if model != "SlidingModeController" {
+        return true;
+    }
+    let a = |name| values[vr(model, name) as usize];
+    let (a1, a2, a3) = (a("alpha1"), a("alpha2"), a("alpha3"));
+    a1 > 0.0 && a3 > 0.0 && a3 * a2 > a1
+}
+
+/// Values a setter tries on a variable: good ones that keep the plant's
+/// integration finite (so that a step's outcome is predictable), bad ones,
+/// and for the plant's inputs and states one that makes the step
+/// non-finite.
+fn value_pool(model: &str, v: &Variable) -> Vec<f64> {
+    let plant_state = model == "FlexibleJoint" && ["tau", "tau_ext", "q1", "dq1", "q2", "dq2"].contains(&v.name);
+    match v.kind {
+        Type::Integer => vec![0.0, 1.0, 2.0, 3.0, -1.0, i32::MIN as f64],
+        Type::Boolean => vec![0.0, 1.0, 2.0],
+        Type::Real if plant_state => vec![0.5, -2.0, 10.0, HUGE_TORQUE, f64::NAN, f64::INFINITY, f64::NEG_INFINITY],
+        Type::Real if v.name == "max_step" => vec![1e-3, 5e-4, 1e-300, 2.0, 0.0, f64::NAN],
+        Type::Real if v.name == "Ts" => vec![0.0, 0.005, 1e-3, -1.0, f64::NAN],
+        Type::Real if v.name == "alpha1" => vec![27.0, 1000.0, 0.5, -1.0, f64::NAN],
+        Type::Real if v.causality == Causality::Input => vec![0.5, -2.0, 10.0, 1e308, f64::NAN, f64::INFINITY],
+        Type::Real => {
+            let s = v.start.unwrap_or(0.0);
+            let (a, b) = if s == 0.0 { (0.5, -0.5) } else { (1.5 * s, 0.5 * s) };
+            vec![s, a, b, 0.0, -1.0, f64::NAN, f64::INFINITY]
+        }
+    }
+}
+
+/// What fmi2DoStep does on the plant: refuses in bounded time a step of
+/// more than 10^7 sub-steps, and fails one whose state goes non-finite
+/// (with this test's values: one that starts from a huge input or state).
+fn plant_step_fails(values: &[f64], h: f64) -> bool {
+    let x = |name| values[vr("FlexibleJoint", name) as usize];
+    let substeps = ((h / x("max_step")) * (1.0 - 1e-12)).ceil().max(1.0);
+    let huge = ["tau", "tau_ext", "q1", "dq1", "q2", "dq2"].iter().any(|n| x(n).abs() >= 1e300);
+    substeps > 1e7 || huge
+}
+
+const STEP_SIZES: [f64; 12] = [1e-3, 1e-3, 1e-3, 0.01, 0.25, 1e-12, 0.0, -1e-3, f64::NAN, f64::INFINITY, 1e300, 5e-3];
+
+// ---------------------------------------------------------------------------
+// The world: real instances beside their predictions
+
+struct Slot {
+    fmu: Fmu,
+    model: &'static str,
+    predicted: Predicted,
+    /// The FMU states this instance holds, with what restoring one gives.
+    states: Vec<(fmi2FMUstate, Predicted)>,
+    /// Which log categories are on: error, warning, discard, calls.
+    filter: [bool; 4],
+}
+
+struct World {
+    slots: [Option<Slot>; SLOTS],
+    /// Bytes serialized so far (from any instance), with their prediction.
+    serialized: Vec<(&'static str, Predicted, Vec<u8>)>,
+    foreign: Box<[u64; 1024]>,
+    calls: u64,
+}
+
+static SEQUENCES: AtomicU64 = AtomicU64::new(0);
+static CALLS: AtomicU64 = AtomicU64::new(0);
+static INSTANCES: AtomicU64 = AtomicU64::new(0);
+static FMU_STATES: AtomicU64 = AtomicU64::new(0);
+static STATUS_COUNTS: [AtomicU64; 5] = [const { AtomicU64::new(0) }; 5];
+
+fn tally(status: fmi2Status) {
+    STATUS_COUNTS[status as usize].fetch_add(1, Ordering::Relaxed);
+}
+
+impl World {
+    fn new() -> Self {
+        World { slots: [None, None, None], serialized: Vec::new(), foreign: Box::new([0; 1024]), calls: 0 }
+    }
+
+    fn c(&self, slot: usize) -> fmi2Component {
+        self.slots[slot].as_ref().map_or(ptr::null_mut(), |s| s.fmu.c)
+    }
+
+    fn foreign(&mut self) -> *mut c_void {
+        self.foreign.as_mut_ptr() as *mut c_void
+    }
+
+    /// Every FMU state handle alive, with its owner slot.
+    fn handles(&self) -> Vec<(usize, fmi2FMUstate)> {
+        let mut all = Vec::new();
+        for (i, slot) in self.slots.iter().enumerate() {
+            if let Some(slot) = slot {
+                all.extend(slot.states.iter().map(|(h, _)| (i, *h)));
+            }
+        }
+        all
+    }
+
+    fn free_slot(&mut self, slot: usize) {
+        if let Some(mut s) = self.slots[slot].take() {
+            s.fmu.free(); // frees the FMU states it still holds
+        }
+    }
+}
+
+/// Checks a status against the prediction, and the log for a refusal.
+fn expect(world: &World, slot: Option<usize>, function: &str, got: fmi2Status, want: fmi2Status, log_start: usize, op: &Op) {
+    tally(got);
+    assert_eq!(got, want, "{function}: got {got:?}, predicted {want:?} for {op:?}");
+    let Some(s) = slot.and_then(|i| world.slots[i].as_ref()) else { return };
+    let since = s.fmu.log.since(log_start);
+    let (category, on) = match want {
+        fmi2Error => ("logStatusError", s.filter[0]),
+        fmi2Discard => ("logStatusDiscard", s.filter[2]),
+        _ => ("", false),
+    };
+    if on {
+        assert!(
+            since.iter().any(|r| r.category == category && r.message.starts_with(function)),
+            "{function} answered {want:?} without saying why: {since:?}"
+        );
+    }
+    if want == fmi2OK {
+        assert!(since.iter().all(|r| r.category != "logStatusError"), "{function}: fmi2OK but {since:?}");
+    }
+}
+
+fn pick<T: Copy>(items: &[T], index: u8) -> Option<T> {
+    (!items.is_empty()).then(|| items[index as usize % items.len()])
+}
+
+fn run_op(world: &mut World, op: &Op) {
+    world.calls += 1;
+    match *op {
+        Op::Instantiate { slot, model, variant } => {
+            world.free_slot(slot);
+            let model = MODELS[model];
+            let log = Box::<Log>::default();
+            let mut functions = callbacks(&log);
+            let mut name = CString::new(["%s%n%d", "plant 1", "x"][variant as usize % 3]).unwrap();
+            let mut guid_text = guid(model);
+            let mut kind = fmi2CoSimulation;
+            let mut succeeds = true;
+            match variant {
+                3 => {
+                    functions.allocateMemory = None;
+                    functions.freeMemory = None;
+                }
+                4 => (guid_text, succeeds) = (CString::new("{not a guid}").unwrap(), false),
+                5 => (functions.logger, succeeds) = (None, false),
+                6 => (kind, succeeds) = (fmi2ModelExchange, false),
+                7 => (name, succeeds) = (CString::new("").unwrap(), false),
+                _ => {}
+            }
+            let c = unsafe {
+                fmi2Instantiate(name.as_ptr(), kind, guid_text.as_ptr(), ptr::null(), &functions, fmi2False, fmi2False)
+            };
+            assert_eq!(!c.is_null(), succeeds, "fmi2Instantiate {op:?}");
+            if succeeds {
+                INSTANCES.fetch_add(1, Ordering::Relaxed);
+                let spec = spec(model);
+                world.slots[slot] = Some(Slot {
+                    fmu: Fmu { c, model, log, time: 0.0 },
+                    model,
+                    predicted: Predicted::fresh(spec),
+                    states: Vec::new(),
+                    filter: [true, true, true, false],
+                });
+            }
+        }
+        Op::FreeInstance { slot } => {
+            if world.slots[slot].is_none() {
+                unsafe { fmi2FreeInstance(ptr::null_mut()) };
+            }
+            world.free_slot(slot);
+        }
+        Op::NullInstance { function } => {
+            let c = ptr::null_mut();
+            let mut real = 0.0;
+            let status = unsafe {
+                match function {
+                    0 => fmi2DoStep(c, 0.0, 1e-3, fmi2True),
+                    1 => fmi2GetReal(c, [0].as_ptr(), 1, &mut real),
+                    2 => fmi2SetReal(c, [0].as_ptr(), 1, &real),
+                    3 => fmi2Reset(c),
+                    4 => fmi2EnterInitializationMode(c),
+                    5 => fmi2SetFMUstate(c, ptr::null_mut()),
+                    6 => fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut real),
+                    _ => fmi2SetDebugLogging(c, fmi2True, 0, ptr::null()),
+                }
+            };
+            expect(world, None, "NULL instance", status, fmi2Error, 0, op);
+        }
+        Op::Advance { slot, model, h } => {
+            let next = match world.slots[slot].as_ref().map(|s| s.predicted.state) {
+                None => Op::Instantiate { slot, model, variant: 8 },
+                Some(S::Instantiated) => Op::Enter { slot },
+                Some(S::InitializationMode) => Op::Exit { slot },
+                // Mostly good steps, now and then one of 1e300 or a wrong point.
+                Some(S::StepComplete) => Op::DoStep { slot, h: [0, 1, 3, 4, 11, 10][h as usize], point: if h == 5 { 4 } else { 0 } },
+                Some(_) => Op::Reset { slot },
+            };
+            world.calls -= 1;
+            return run_op(world, &next);
+        }
+        _ => run_instance_op(world, op),
+    }
+    check_world(world, op);
+}
+
+fn run_instance_op(world: &mut World, op: &Op) {
+    let slot_index = match *op {
+        Op::SetDebugLogging { slot, .. }
+        | Op::SetupExperiment { slot, .. }
+        | Op::Enter { slot }
+        | Op::Exit { slot }
+        | Op::Terminate { slot }
+        | Op::Reset { slot }
+        | Op::Get { slot, .. }
+        | Op::Set { slot, .. }
+        | Op::DoStep { slot, .. }
+        | Op::Status { slot, .. }
+        | Op::GetFMUstate { slot, .. }
+        | Op::SetFMUstate { slot, .. }
+        | Op::FreeFMUstate { slot, .. }
+        | Op::Serialize { slot, .. }
+        | Op::Deserialize { slot, .. }
+        | Op::NotProvided { slot, .. } => slot,
+        _ => unreachable!(),
+    };
+    let c = world.c(slot_index);
+    if c.is_null() {
+        // The slot is empty: the call goes to a NULL instance.
+        let status = unsafe { fmi2Terminate(c) };
+        expect(world, None, "NULL instance", status, fmi2Error, 0, op);
+        return;
+    }
+    let handles = world.handles();
+    let foreign = world.foreign();
+    let slot = world.slots[slot_index].as_mut().unwrap();
+    let model = slot.model;
+    let spec = spec(model);
+    let state = slot.predicted.state;
+    let log_start = slot.fmu.log.len();
+    let (function, status, want): (&str, fmi2Status, fmi2Status) = match *op {
+        Op::SetDebugLogging { on, category, .. } => {
+            let names = ["logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls", "logNoSuch"];
+            let mut want = fmi2OK;
+            let status = if category == 0 {
+                slot.filter = [on; 4];
+                unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, 0, ptr::null()) }
+            } else {
+                let index = category as usize - 1;
+                let name = CString::new(names[index]).unwrap();
+                if index < 4 {
+                    slot.filter[index] = on;
+                } else {
+                    want = fmi2Error;
+                }
+                unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, 1, [name.as_ptr()].as_ptr()) }
+            };
+            ("fmi2SetDebugLogging", status, want)
+        }
+        Op::SetupExperiment { start, .. } => {
+            let t = [0.0, 1.5, f64::NAN, f64::NEG_INFINITY][start as usize];
+            let mut want = fmi2Error;
+            if allowed("fmi2SetupExperiment", state) && t.is_finite() {
+                want = fmi2OK;
+                slot.predicted.time = t;
+                slot.fmu.time = t;
+            }
+            let status = unsafe { fmi2SetupExperiment(c, fmi2False, 0.0, t, fmi2False, 0.0) };
+            ("fmi2SetupExperiment", status, want)
+        }
+        Op::Enter { .. } => {
+            let want = if allowed("fmi2EnterInitializationMode", state) { fmi2OK } else { fmi2Error };
+            if want == fmi2OK {
+                slot.predicted.state = S::InitializationMode;
+            }
+            ("fmi2EnterInitializationMode", unsafe { fmi2EnterInitializationMode(c) }, want)
+        }
+        Op::Exit { .. } => {
+            let want = if allowed("fmi2ExitInitializationMode", state) && consistent(model, &slot.predicted.values) {
+                fmi2OK
+            } else {
+                fmi2Error
+            };
+            if want == fmi2OK {
+                slot.predicted.state = S::StepComplete;
+            }
+            ("fmi2ExitInitializationMode", unsafe { fmi2ExitInitializationMode(c) }, want)
+        }
+        Op::Terminate { .. } => {
+            let want = if allowed("fmi2Terminate", state) { fmi2OK } else { fmi2Error };
+            if want == fmi2OK {
+                slot.predicted.state = S::Terminated;
+            }
+            ("fmi2Terminate", unsafe { fmi2Terminate(c) }, want)
+        }
+        Op::Reset { .. } => {
+            let want = if allowed("fmi2Reset", state) { fmi2OK } else { fmi2Error };
+            if want == fmi2OK {
+                slot.predicted = Predicted::fresh(spec);
+                slot.fmu.time = 0.0;
+            }
+            ("fmi2Reset", unsafe { fmi2Reset(c) }, want)
+        }
+        Op::Get { kind, ref vars, null, .. } => {
+            let kind = [Type::Real, Type::Integer, Type::Boolean, Type::Real][kind as usize];
+            let string = matches!(*op, Op::Get { kind: 3, .. });
+            let n = spec.variables.len() as u16;
+            let vrs: Vec<u32> = vars.iter().map(|v| if v % (n + 1) == n { 9999 } else { (v % (n + 1)) as u32 }).collect();
+            let (vr_null, value_null) = (null == 1 && !vrs.is_empty(), null == 2 && !vrs.is_empty());
+            let known = |vr: u32| spec.variable(vr).filter(|v| v.kind == kind && !string);
+            let want = if allowed("get", state) && !vr_null && !value_null && vrs.iter().all(|vr| known(*vr).is_some()) {
+                fmi2OK
+            } else {
+                fmi2Error
+            };
+            let vr_ptr = if vr_null { ptr::null() } else { vrs.as_ptr() };
+            let nvr = vrs.len();
+            let (function, status) = unsafe {
+                let mut reals = vec![0.0; nvr];
+                let mut ints = vec![0; nvr];
+                let mut texts = vec![ptr::null(); nvr];
+                match (kind, string) {
+                    (_, true) => {
+                        let p = if value_null { ptr::null_mut() } else { texts.as_mut_ptr() };
+                        ("fmi2GetString", fmi2GetString(c, vr_ptr, nvr, p))
+                    }
+                    (Type::Real, _) => {
+                        let p = if value_null { ptr::null_mut() } else { reals.as_mut_ptr() };
+                        let status = fmi2GetReal(c, vr_ptr, nvr, p);
+                        if status == fmi2OK {
+                            // Inputs and parameters read back as predicted.
+                            for (vr, got) in vrs.iter().zip(&reals) {
+                                let v = &spec.variables[*vr as usize];
+                                if matches!(v.causality, Causality::Input | Causality::Parameter) {
+                                    assert_eq!(got.to_bits(), slot.predicted.values[*vr as usize].to_bits(), "{} of {model}", v.name);
+                                }
+                            }
+                        }
+                        ("fmi2GetReal", status)
+                    }
+                    (Type::Integer, _) => {
+                        let p = if value_null { ptr::null_mut() } else { ints.as_mut_ptr() };
+                        ("fmi2GetInteger", fmi2GetInteger(c, vr_ptr, nvr, p))
+                    }
+                    (Type::Boolean, _) => {
+                        let p = if value_null { ptr::null_mut() } else { ints.as_mut_ptr() };
+                        ("fmi2GetBoolean", fmi2GetBoolean(c, vr_ptr, nvr, p))
+                    }
+                }
+            };
+            (function, status, want)
+        }
+        Op::Set { kind, ref items, null, .. } => {
+            let string = kind == 3;
+            let kind = [Type::Real, Type::Integer, Type::Boolean, Type::Real][kind as usize];
+            let n = spec.variables.len() as u16;
+            // The value each item passes, as the setter's C type, and as
+            // the instance receives it.
+            let mut vrs = Vec::new();
+            let mut values = Vec::new();
+            for &(var, value) in items {
+                let index = var % (n + 1);
+                if index == n {
+                    vrs.push(9999u32);
+                    values.push(0.5);
+                } else {
+                    let v = &spec.variables[index as usize];
+                    vrs.push(index as u32);
+                    let pool = value_pool(model, v);
+                    values.push(pool[value as usize % pool.len()]);
+                }
+            }
+            let ints: Vec<i32> = values.iter().map(|x| *x as i32).collect();
+            let received: Vec<f64> = match kind {
+                Type::Real => values.clone(),
+                Type::Integer => ints.iter().map(|i| *i as f64).collect(),
+                Type::Boolean => ints.iter().map(|i| (*i != 0) as i32 as f64).collect(),
+            };
+            let (vr_null, value_null) = (null == 1 && !vrs.is_empty(), null == 2 && !vrs.is_empty());
+            let mut want = fmi2Error;
+            if allowed("set", state) && !vr_null && !value_null {
+                let checks = vrs.iter().zip(&received).all(|(vr, x)| {
+                    spec.variable(*vr)
+                        .is_some_and(|v| v.kind == kind && !string && settable(v, state) && valid_value(v, *x))
+                });
+                if checks {
+                    let mut next = slot.predicted.values.clone();
+                    let mut parameter = false;
+                    for (vr, x) in vrs.iter().zip(&received) {
+                        next[*vr as usize] = *x;
+                        parameter |= spec.variables[*vr as usize].causality == Causality::Parameter;
+                    }
+                    if !(parameter && state == S::StepComplete) || consistent(model, &next) {
+                        want = fmi2OK;
+                        slot.predicted.values = next;
+                    }
+                }
+            }
+            let vr_ptr = if vr_null { ptr::null() } else { vrs.as_ptr() };
+            let nvr = vrs.len();
+            let texts: Vec<fmi2String> = vrs.iter().map(|_| c"x".as_ptr()).collect();
+            let (function, status) = unsafe {
+                match (kind, string) {
+                    (_, true) => ("fmi2SetString", fmi2SetString(c, vr_ptr, nvr, if value_null { ptr::null() } else { texts.as_ptr() })),
+                    (Type::Real, _) => ("fmi2SetReal", fmi2SetReal(c, vr_ptr, nvr, if value_null { ptr::null() } else { values.as_ptr() })),
+                    (Type::Integer, _) => ("fmi2SetInteger", fmi2SetInteger(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() })),
+                    (Type::Boolean, _) => ("fmi2SetBoolean", fmi2SetBoolean(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() })),
+                }
+            };
+            (function, status, want)
+        }
+        Op::DoStep { h, point, .. } => {
+            let h = STEP_SIZES[h as usize];
+            let t = slot.predicted.time;
+            let cp = match point {
+                0..=2 => t,
+                3 => t + 1e-10 * t.abs().max(1.0),
+                4 => t + 1.0,
+                _ => f64::NAN,
+            };
+            let tolerance = 1e-9 * t.abs().max(1.0);
+            let mut want = fmi2Error;
+            if allowed("fmi2DoStep", state) && h > 0.0 && h.is_finite() && cp.is_finite() && (cp - t).abs() <= tolerance {
+                if model == "FlexibleJoint" && plant_step_fails(&slot.predicted.values, h) {
+                    want = fmi2Discard;
+                    slot.predicted.state = S::StepFailed;
+                } else {
+                    want = fmi2OK;
+                    slot.predicted.time = cp + h;
+                    slot.fmu.time = cp + h;
+                }
+            }
+            let started = std::time::Instant::now();
+            let status = unsafe { fmi2DoStep(c, cp, h, fmi2True) };
+            assert!(started.elapsed().as_secs_f64() < 2.0, "fmi2DoStep took {:?}: {op:?}", started.elapsed());
+            ("fmi2DoStep", status, want)
+        }
+        Op::Status { function, kind, null, .. } => {
+            let kind = [fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated, 99, -1][kind as usize];
+            let names = ["fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"];
+            let answers = (function == 1 && kind == fmi2LastSuccessfulTime) || (function == 3 && kind == fmi2Terminated);
+            let want = match (allowed("status", state), null) {
+                (false, _) | (true, true) => fmi2Error,
+                (true, false) if answers => fmi2OK,
+                _ => fmi2Discard,
+            };
+            let mut real = -1.0;
+            let mut int = -1;
+            let mut status_value = fmi2Pending;
+            let mut text = ptr::null();
+            let status = unsafe {
+                match (function, null) {
+                    (0, false) => fmi2GetStatus(c, kind, &mut status_value),
+                    (1, false) => fmi2GetRealStatus(c, kind, &mut real),
+                    (2, false) => fmi2GetIntegerStatus(c, kind, &mut int),
+                    (3, false) => fmi2GetBooleanStatus(c, kind, &mut int),
+                    (4, false) => fmi2GetStringStatus(c, kind, &mut text),
+                    (0, true) => fmi2GetStatus(c, kind, ptr::null_mut()),
+                    (1, true) => fmi2GetRealStatus(c, kind, ptr::null_mut()),
+                    (2, true) => fmi2GetIntegerStatus(c, kind, ptr::null_mut()),
+                    (3, true) => fmi2GetBooleanStatus(c, kind, ptr::null_mut()),
+                    _ => fmi2GetStringStatus(c, kind, ptr::null_mut()),
+                }
+            };
+            if status == fmi2OK && function == 1 {
+                assert_eq!(real.to_bits(), slot.predicted.time.to_bits(), "last successful time");
+            }
+            if status == fmi2OK && function == 3 {
+                assert_eq!(int, fmi2False);
+            }
+            (names[function as usize], status, want)
+        }
+        Op::GetFMUstate { target, .. } => {
+            let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
+            let others: Vec<fmi2FMUstate> = handles.iter().filter(|(i, _)| *i != slot_index).map(|(_, h)| *h).collect();
+            let mut handle: fmi2FMUstate = match target {
+                0..=3 => ptr::null_mut(),
+                4 => pick(&own, 0).unwrap_or(ptr::null_mut()),
+                5 => pick(&others, 0).unwrap_or(ptr::null_mut()),
+                6 => foreign,
+                _ => ptr::null_mut(), // with FMUstate itself NULL
+            };
+            let pointer_null = target == 7;
+            let before = handle;
+            let legal = handle.is_null() || own.contains(&handle);
+            let want = if allowed("FMUstate", state) && !pointer_null && legal { fmi2OK } else { fmi2Error };
+            let status = unsafe { fmi2GetFMUstate(c, if pointer_null { ptr::null_mut() } else { &mut handle }) };
+            if status == fmi2OK {
+                if before.is_null() {
+                    FMU_STATES.fetch_add(1, Ordering::Relaxed);
+                    slot.states.push((handle, slot.predicted.clone()));
+                } else {
+                    assert_eq!(handle, before);
+                    slot.states.iter_mut().find(|(h, _)| *h == handle).unwrap().1 = slot.predicted.clone();
+                }
+            } else {
+                assert_eq!(handle, before, "a refused fmi2GetFMUstate touched *FMUstate");
+            }
+            ("fmi2GetFMUstate", status, want)
+        }
+        Op::SetFMUstate { pick: which, .. } => {
+            let candidates: Vec<fmi2FMUstate> =
+                handles.iter().map(|(_, h)| *h).chain([ptr::null_mut(), foreign]).collect();
+            let handle = pick(&candidates, which).unwrap();
+            let own = slot.states.iter().find(|(h, _)| *h == handle).map(|(_, p)| p.clone());
+            let want = if allowed("FMUstate", state) && own.is_some() { fmi2OK } else { fmi2Error };
+            if let (fmi2OK, Some(restored)) = (want, own) {
+                slot.fmu.time = restored.time;
+                slot.predicted = restored;
+            }
+            ("fmi2SetFMUstate", unsafe { fmi2SetFMUstate(c, handle) }, want)
+        }
+        Op::FreeFMUstate { pick: which, .. } => {
+            let candidates: Vec<fmi2FMUstate> =
+                handles.iter().map(|(_, h)| *h).chain([ptr::null_mut(), foreign]).collect();
+            let mut handle = pick(&candidates, which).unwrap();
+            let own = slot.states.iter().position(|(h, _)| *h == handle);
+            let want = if allowed("FMUstate", state) && (handle.is_null() || own.is_some()) { fmi2OK } else { fmi2Error };
+            let status = unsafe { fmi2FreeFMUstate(c, &mut handle) };
+            if status == fmi2OK {
+                assert!(handle.is_null());
+                if let Some(i) = own {
+                    slot.states.swap_remove(i);
+                }
+            }
+            ("fmi2FreeFMUstate", status, want)
+        }
+        Op::Serialize { pick: which, size, .. } => {
+            let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
+            let Some(handle) = pick(&own, which) else {
+                let status = unsafe { fmi2SerializeFMUstate(c, ptr::null_mut(), ptr::null_mut(), 0) };
+                expect(world, Some(slot_index), "fmi2SerializeFMUstate", status, fmi2Error, log_start, op);
+                return;
+            };
+            let mut exact = 0usize;
+            let size_status = unsafe { fmi2SerializedFMUstateSize(c, handle, &mut exact) };
+            assert_eq!(size_status, if allowed("FMUstate", state) { fmi2OK } else { fmi2Error });
+            let (given, null_buffer) = match size {
+                0 => (exact, false),
+                1 => (exact + 10, false),
+                2 => (exact.saturating_sub(1), false),
+                3 => (0, false),
+                _ => (exact, true),
+            };
+            let want = if allowed("FMUstate", state) && given >= exact && exact > 0 && !null_buffer { fmi2OK } else { fmi2Error };
+            let mut buffer = vec![0u8; exact + 10];
+            let p = if null_buffer { ptr::null_mut() } else { buffer.as_mut_ptr() as *mut fmi2Byte };
+            let status = unsafe { fmi2SerializeFMUstate(c, handle, p, given) };
+            if status == fmi2OK {
+                buffer.truncate(exact);
+                let predicted = slot.states.iter().find(|(h, _)| *h == handle).unwrap().1.clone();
+                world.serialized.push((model, predicted, buffer));
+                if world.serialized.len() > 16 {
+                    world.serialized.remove(0);
+                }
+            }
+            ("fmi2SerializeFMUstate", status, want)
+        }
+        Op::Deserialize { pick: which, damage, reuse, .. } => {
+            let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
+            let chosen = pick(&world.serialized.iter().map(|(m, p, b)| (*m, p, b)).collect::<Vec<_>>(), which)
+                .map(|(m, p, b)| (m, p.clone(), b.clone()));
+            let (source_model, source, mut bytes) = chosen.unwrap_or(("none", Predicted::fresh(spec), Vec::new()));
+            match damage {
+                1 if !bytes.is_empty() => bytes.truncate(bytes.len() - 1),
+                2 if !bytes.is_empty() => {
+                    let middle = bytes.len() / 2;
+                    bytes[middle] ^= 0x01;
+                }
+                3 => bytes.clear(),
+                _ => {}
+            }
+            let intact = matches!(damage, 0 | 4 | 5) && !bytes.is_empty();
+            let mut handle = if reuse { pick(&own, which).unwrap_or(ptr::null_mut()) } else { ptr::null_mut() };
+            let before = handle;
+            let want = if allowed("FMUstate", state) && intact && source_model == model { fmi2OK } else { fmi2Error };
+            let status =
+                unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut handle) };
+            if status == fmi2OK {
+                if before.is_null() {
+                    FMU_STATES.fetch_add(1, Ordering::Relaxed);
+                    slot.states.push((handle, source));
+                } else {
+                    assert_eq!(handle, before);
+                    slot.states.iter_mut().find(|(h, _)| *h == handle).unwrap().1 = source;
+                }
+            } else {
+                assert_eq!(handle, before, "a refused fmi2DeSerializeFMUstate touched *FMUstate");
+            }
+            ("fmi2DeSerializeFMUstate", status, want)
+        }
+        Op::NotProvided { function, .. } => {
+            let one = [0u32];
+            let order = [1];
+            let mut out = [0.0];
+            let (name, status) = unsafe {
+                match function {
+                    0 => ("fmi2GetDirectionalDerivative", fmi2GetDirectionalDerivative(c, one.as_ptr(), 1, one.as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr())),
+                    1 => ("fmi2SetRealInputDerivatives", fmi2SetRealInputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr())),
+                    2 => ("fmi2GetRealOutputDerivatives", fmi2GetRealOutputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr())),
+                    _ => ("fmi2CancelStep", fmi2CancelStep(c)),
+                }
+            };
+            (name, status, fmi2Error)
+        }
+        _ => unreachable!(),
+    };
+    expect(world, Some(slot_index), function, status, want, log_start, op);
+}
+
+/// After every call: each instance is in the predicted state and holds
+/// exactly the predicted FMU states.
+fn check_world(world: &World, op: &Op) {
+    for slot in world.slots.iter().flatten() {
+        let instance = unsafe { &*(slot.fmu.c as *const Instance) };
+        assert_eq!(instance.state, slot.predicted.state, "{} after {op:?}", slot.model);
+        assert_eq!(instance.live_fmu_states(), slot.states.len(), "FMU states held by {} after {op:?}", slot.model);
+    }
+}
+
+fn run_sequence(ops: &[Op]) {
+    let before = live_allocations();
+    {
+        let mut world = World::new();
+        for op in ops {
+            run_op(&mut world, op);
+        }
+        // Read every input and parameter back once more, then free all.
+        for slot in world.slots.iter().flatten() {
+            if allowed("get", slot.predicted.state) {
+                let spec = spec(slot.model);
+                for v in spec.variables.iter().filter(|v| v.kind == Type::Real) {
+                    if matches!(v.causality, Causality::Input | Causality::Parameter) {
+                        let got = slot.fmu.get_reals(&[v.name])[0];
+                        assert_eq!(got.to_bits(), slot.predicted.values[v.value_reference as usize].to_bits(), "{}", v.name);
+                    }
+                }
+            }
+        }
+        CALLS.fetch_add(world.calls, Ordering::Relaxed);
+        for i in 0..SLOTS {
+            world.free_slot(i);
+        }
+    }
+    assert_eq!(live_allocations(), before, "the sequence leaked (blocks, bytes)");
+    SEQUENCES.fetch_add(1, Ordering::Relaxed);
+}
+
+#[test]
+fn random_call_sequences_match_the_reference_model() {
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(DEFAULT_CASES);
+    let config = Config { cases, failure_persistence: None, ..Config::default() };
+    // Warm up whatever std allocates once, so the leak check sees only the sequence.
+    run_sequence(&[Op::Instantiate { slot: 0, model: 0, variant: 0 }]);
+    SEQUENCES.store(0, Ordering::Relaxed);
+    CALLS.store(0, Ordering::Relaxed);
+    let started = std::time::Instant::now();
+    let mut runner = TestRunner::new(config);
+    let result = runner.run(&sequence(), |ops| {
+        run_sequence(&ops);
+        Ok(())
+    });
+    if let Err(failure) = result {
+        panic!("{failure}");
+    }
+    let counts: BTreeMap<&str, u64> = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal"]
+        .into_iter()
+        .zip(STATUS_COUNTS.iter().map(|c| c.load(Ordering::Relaxed)))
+        .collect();
+    println!(
+        "random call sequences: {} sequences, {} calls ({} instances, {} FMU states created, all freed), statuses {:?}, \
+         every one predicted; 0 crashes, 0 leaks; {:.1} s",
+        SEQUENCES.load(Ordering::Relaxed),
+        CALLS.load(Ordering::Relaxed),
+        INSTANCES.load(Ordering::Relaxed),
+        FMU_STATES.load(Ordering::Relaxed),
+        counts,
+        started.elapsed().as_secs_f64()
+    );
+    assert_eq!(counts["fmi2Fatal"], 0);
+}
