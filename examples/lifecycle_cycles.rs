@@ -107,7 +107,7 @@ fn cycle(n: usize, guids: &[CString]) {
         check("set copy", fmi2SetFMUstate(c, copy), fmi2OK);
         check("free state", fmi2FreeFMUstate(c, &mut state), fmi2OK);
         // Every other cycle leaves the copy for fmi2FreeInstance to free.
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             check("free copy", fmi2FreeFMUstate(c, &mut copy), fmi2OK);
         }
         step(c, &mut t, 5);

@@ -80,7 +80,9 @@ pub struct Instance {
     outputs_stale: bool,
     model: Box<dyn Model>,
     /// The FMU states this instance handed out and the host has not freed;
-    /// those left are freed with the instance.
+    /// those left are freed with the instance. Boxed: the address of each
+    /// box is the host's handle and must not move when the vector grows.
+    #[allow(clippy::vec_box)]
     fmu_states: Vec<Box<FmuState>>,
 }
 

@@ -60,7 +60,7 @@ pub fn save_clock(clock: &SampleClock, out: &mut Vec<u8>) {
 pub fn restore_clock(bytes: &[u8]) -> Result<SampleClock, String> {
     let mut reader = Reader::new(bytes);
     let parts = (reader.f64("sample period")?, reader.f64("first sample time")?, reader.u64("next sample index")?);
-    if !reader.is_empty() || !(parts.0 >= 0.0 && parts.1.is_finite()) {
+    if !(reader.is_empty() && parts.0 >= 0.0 && parts.1.is_finite()) {
         return Err("the controller's sample clock in the FMU state is malformed".into());
     }
     Ok(SampleClock::from_parts(parts))
