@@ -11,7 +11,6 @@ import argparse
 import datetime
 import json
 import math
-import os
 import platform
 import re
 import subprocess
@@ -298,7 +297,6 @@ def main() -> None:
         + f"; {locks}"
         + (", and with no allocation the allocator's locks are never taken." if allocations == 0 else ".")
     )
-    whole = {r["law"]: r for r in cost["whole_runs"]}
     if not all(verdicts):
         set1, set9 = med["capi.call.plant_set_tau"], med["capi.call.controller_set9"]
         get1, get4 = med["capi.call.plant_get1"], med["capi.call.plant_get4"]

@@ -8,7 +8,7 @@ of the last communication point and enters StepFailed.
 """
 
 import math
-from ctypes import addressof, byref, c_char, c_size_t, create_string_buffer
+from ctypes import addressof, byref, create_string_buffer
 
 import numpy as np
 import pytest
@@ -18,7 +18,6 @@ from fmpy.fmi2 import (
     fmi2Discard,
     fmi2DoStepStatus,
     fmi2Error,
-    fmi2FMUstate,
     fmi2Integer,
     fmi2LastSuccessfulTime,
     fmi2ModelExchange,
@@ -660,12 +659,13 @@ def test_raw_instantiate_positive_control(plant, make_slave):
 
 
 # ---------------------------------------------------------------------------
-# Capabilities declared false
+# Capabilities: FMU state is provided (tested in test_fmu_state.py); the
+# others are declared false and their functions refused.
 
 
-def test_capabilities_are_declared_false(plant):
+def test_capabilities_are_declared_honestly(plant):
     cs = plant.model_description.coSimulation
-    assert not cs.canGetAndSetFMUstate and not cs.canSerializeFMUstate
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     assert not cs.providesDirectionalDerivative and not cs.canInterpolateInputs
     assert cs.maxOutputDerivativeOrder == 0
 
@@ -673,36 +673,21 @@ def test_capabilities_are_declared_false(plant):
 def _raw(slave, name):
     """The raw ctypes call of each unsupported function, with valid arguments."""
     c = slave.fmu.component
-    state = fmi2FMUstate()
-    size = c_size_t(16)
-    buffer = (c_char * 16)()
     vr = (fmi2ValueReference * 1)(slave.vr["q1"])
     known = (fmi2ValueReference * 1)(slave.vr["tau"])
     order = (fmi2Integer * 1)(1)
     value = (fmi2Real * 1)(0.0)
     calls = {
-        "fmi2GetFMUstate": lambda: slave.fmu.fmi2GetFMUstate(c, byref(state)),
-        "fmi2SetFMUstate": lambda: slave.fmu.fmi2SetFMUstate(c, state),
-        "fmi2FreeFMUstate": lambda: slave.fmu.fmi2FreeFMUstate(c, byref(state)),
-        "fmi2SerializedFMUstateSize": lambda: slave.fmu.fmi2SerializedFMUstateSize(c, state, byref(size)),
-        "fmi2SerializeFMUstate": lambda: slave.fmu.fmi2SerializeFMUstate(c, state, buffer, size),
-        "fmi2DeSerializeFMUstate": lambda: slave.fmu.fmi2DeSerializeFMUstate(c, buffer, size, byref(state)),
         "fmi2GetDirectionalDerivative": lambda: slave.fmu.fmi2GetDirectionalDerivative(
             c, vr, 1, known, 1, value, (fmi2Real * 1)()
         ),
         "fmi2SetRealInputDerivatives": lambda: slave.fmu.fmi2SetRealInputDerivatives(c, known, 1, order, value),
         "fmi2GetRealOutputDerivatives": lambda: slave.fmu.fmi2GetRealOutputDerivatives(c, vr, 1, order, value),
     }
-    return calls[name], state
+    return calls[name]
 
 
 UNSUPPORTED = [
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
     "fmi2GetDirectionalDerivative",
     "fmi2SetRealInputDerivatives",
     "fmi2GetRealOutputDerivatives",
@@ -712,9 +697,7 @@ UNSUPPORTED = [
 @pytest.mark.parametrize("function", UNSUPPORTED)
 def test_unsupported_function_is_refused(ready, clean_run, function):
     first = steps(ready, 3)
-    call, state = _raw(ready, function)
-    ready.refused(call).expect(function, "not provided", status=fmi2Error, category=ERROR_CATEGORY)
-    assert state.value is None, "an FMU state was handed out"
+    ready.refused(_raw(ready, function)).expect(function, "not provided", status=fmi2Error, category=ERROR_CATEGORY)
     np.testing.assert_array_equal(np.vstack([first, steps(ready, 3)]), clean_run(6))
 
 

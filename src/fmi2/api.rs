@@ -163,7 +163,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 known.join(", ")
             ));
         };
-        let instance = Box::new(Instance::new(spec, c_name, logger, loggingOn != fmi2False));
+        let instance = Box::new(Instance::new(spec, guid, c_name, logger, loggingOn != fmi2False));
         Some(Box::into_raw(instance) as fmi2Component)
     });
     outcome.ok().flatten().unwrap_or(ptr::null_mut())
@@ -393,28 +393,97 @@ unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -
     unsafe { call(c, function, |instance| instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))) }
 }
 
+// ---------------------------------------------------------------------------
+// FMU state: a snapshot is kept in its serialized form (see `snapshot`) by
+// the instance that made it (`Instance::keep_fmu_state`). A handle the host
+// passes in is looked up among that instance's states before anything is
+// read through it, so a foreign pointer, a freed state or another
+// instance's state is refused; states the host has not freed are freed
+// with the instance.
+
+const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state belongs to the instance that made it; serialize it to move it to another)";
+
+/// Stores `bytes` in `*FMUstate`: into the state already there if the host
+/// passes one back (as the standard allows), else into a new one.
+///
+/// # Safety
+/// `FMUstate` must be valid for reads and writes.
+unsafe fn store_fmu_state(instance: &mut Instance, function: Function, FMUstate: *mut fmi2FMUstate, bytes: Vec<u8>) -> fmi2Status {
+    match instance.keep_fmu_state(unsafe { *FMUstate }, bytes) {
+        Some(handle) => {
+            unsafe { *FMUstate = handle };
+            fmi2OK
+        }
+        None => instance.error(function, "*FMUstate is neither NULL nor an FMU state of this instance"),
+    }
+}
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::GetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::GetFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            let bytes = instance.save();
+            store_fmu_state(instance, function, FMUstate, bytes)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::SetFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::SetFMUstate;
+    unsafe {
+        call(c, function, |instance| match instance.fmu_state(FMUstate) {
+            Some(state) => {
+                let bytes = state.bytes.clone();
+                instance.restore(function, &bytes)
+            }
+            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let _ = FMUstate;
-    unsafe { not_provided(c, Function::FreeFMUstate, "canGetAndSetFMUstate=\"false\"") }
+    let function = Function::FreeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            if (*FMUstate).is_null() {
+                return fmi2OK; // nothing to free
+            }
+            if instance.free_fmu_state(*FMUstate) {
+                *FMUstate = ptr::null_mut();
+                fmi2OK
+            } else {
+                instance.error(function, &format!("*FMUstate {NOT_OURS}"))
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    let _ = (FMUstate, size);
-    unsafe { not_provided(c, Function::SerializedFMUstateSize, "canSerializeFMUstate=\"false\"") }
+    let function = Function::SerializedFMUstateSize;
+    unsafe {
+        call(c, function, |instance| {
+            if size.is_null() {
+                return null_argument(instance, function, "size");
+            }
+            match instance.fmu_state(FMUstate) {
+                Some(state) => {
+                    *size = state.bytes.len();
+                    fmi2OK
+                }
+                None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -424,8 +493,26 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    let _ = (FMUstate, serializedState, size);
-    unsafe { not_provided(c, Function::SerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+    let function = Function::SerializeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            let Some(state) = instance.fmu_state(FMUstate) else {
+                return instance.error(function, &format!("FMUstate {NOT_OURS}"));
+            };
+            let needed = state.bytes.len();
+            if size < needed {
+                return instance.error(
+                    function,
+                    &format!("size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"),
+                );
+            }
+            let Some(buffer) = array_mut(serializedState as *mut u8, needed) else {
+                return null_argument(instance, function, "serializedState");
+            };
+            buffer.copy_from_slice(&state.bytes);
+            fmi2OK
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -435,8 +522,23 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let _ = (serializedState, size, FMUstate);
-    unsafe { not_provided(c, Function::DeSerializeFMUstate, "canSerializeFMUstate=\"false\"") }
+    let function = Function::DeSerializeFMUstate;
+    unsafe {
+        call(c, function, |instance| {
+            if FMUstate.is_null() {
+                return null_argument(instance, function, "FMUstate");
+            }
+            let Some(bytes) = array(serializedState as *const u8, size) else {
+                return null_argument(instance, function, "serializedState");
+            };
+            // Bytes of another model, another interface version, truncated or
+            // corrupted are refused here, before anything is stored.
+            if let Err(message) = instance.check_snapshot(bytes) {
+                return instance.error(function, &message);
+            }
+            store_fmu_state(instance, function, FMUstate, bytes.to_vec())
+        })
+    }
 }
 
 #[unsafe(no_mangle)]

@@ -4,6 +4,7 @@
 //! and the sample-and-hold behaviour of a controller FMU.
 
 use crate::control::{ReferenceSample, SampleClock};
+use crate::fmi2::snapshot::Reader;
 use crate::fmi2::{Model, Values, Variable};
 use crate::physics::FlexibleJointParams;
 use std::marker::PhantomData;
@@ -103,4 +104,32 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         self.clock.leave(time);
         Ok(())
     }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        save_clock(&self.clock, out);
+    }
+
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.clock = restore_clock(bytes)?;
+        Ok(())
+    }
+}
+
+/// Appends a controller's sample clock to an FMU state snapshot:
+/// period (f64), first sample instant (f64), next sample index (u64).
+pub fn save_clock(clock: &SampleClock, out: &mut Vec<u8>) {
+    let (period, first_sample, next_index) = clock.parts();
+    out.extend_from_slice(&period.to_le_bytes());
+    out.extend_from_slice(&first_sample.to_le_bytes());
+    out.extend_from_slice(&next_index.to_le_bytes());
+}
+
+/// Reads back what `save_clock` wrote.
+pub fn restore_clock(bytes: &[u8]) -> Result<SampleClock, String> {
+    let mut reader = Reader::new(bytes);
+    let parts = (reader.f64("sample period")?, reader.f64("first sample time")?, reader.u64("next sample index")?);
+    if !(reader.is_empty() && parts.0 >= 0.0 && parts.1.is_finite()) {
+        return Err("the controller's sample clock in the FMU state is malformed".into());
+    }
+    Ok(SampleClock::from_parts(parts))
 }
