@@ -209,7 +209,10 @@ fn value_pool(model: &str, v: &Variable) -> Vec<f64> {
 fn plant_step_fails(values: &[f64], h: f64) -> bool {
     let x = |name| values[vr("FlexibleJoint", name) as usize];
     let substeps = ((h / x("max_step")) * (1.0 - 1e-12)).ceil().max(1.0);
-    let huge = ["tau", "tau_ext", "q1", "dq1", "q2", "dq2"].iter().any(|n| x(n).abs() >= 1e300);
+    // The angles enter the dynamics through sin q1 (always finite) and the
+    // spring torque k (q1 - q2): equal huge angles leave the step finite.
+    let huge = ["tau", "tau_ext", "dq1", "dq2"].iter().any(|n| x(n).abs() >= 1e300)
+        || (x("q1") - x("q2")).abs() >= 1e300;
     substeps > 1e7 || huge
 }
 
