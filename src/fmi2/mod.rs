@@ -49,6 +49,11 @@ macro_rules! declare_variables {
             pub const VARIABLES: &'static [$crate::fmi2::Variable] = &[
                 $( $crate::fmi2::Variable { value_reference: $Enum::$Var as u32, ..$spec } ),*
             ];
+
+            /// The variable's name, as in modelDescription.xml.
+            pub const fn name(self) -> &'static str {
+                Self::VARIABLES[self as usize].name
+            }
         }
 
         impl $crate::fmi2::VariableId for $Enum {

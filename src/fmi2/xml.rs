@@ -27,7 +27,8 @@ pub fn guid(spec: &ModelSpec) -> String {
     format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
 }
 
-fn escape(text: &str) -> String {
+/// Escapes the XML markup characters of an attribute value or text.
+pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
