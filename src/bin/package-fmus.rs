@@ -1,5 +1,7 @@
-//! Packages every model of the library into `<out>/<Model>.fmu` and copies
-//! the C header cbindgen generated to `<out>/include/`. With
+//! Packages every model of the library into `<out>/<Model>.fmu`, the
+//! closed loop of each controller and case into `<out>/ClosedLoop_*.ssp`
+//! (SSP 1.0, with those FMUs inside), and copies the C header cbindgen
+//! generated to `<out>/include/`. With
 //! `--refresh-committed` it also rewrites the generated files that are
 //! committed (`modelDescription/<Model>.xml`, `docs/VARIABLES.md`), which
 //! tests compare with what the code generates.
@@ -7,6 +9,7 @@
 //! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
 
 use flexjoint_fmu::fmi2::{docs, package, xml};
+use flexjoint_fmu::{models, ssp};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -38,6 +41,11 @@ fn run() -> Result<(), String> {
         if refresh {
             write(repository.join(format!("modelDescription/{}.xml", spec.name)), xml::model_description(spec))?;
         }
+    }
+    for (name, system) in models::closed_loop::all() {
+        let destination = out.join(name);
+        ssp::write_ssp(&system, &out, &destination)?;
+        println!("wrote {}", destination.display());
     }
     if refresh {
         write(repository.join("docs/VARIABLES.md"), docs::variables_document(flexjoint_fmu::registry()))?;

@@ -1,7 +1,9 @@
 //! One adapter per FMU: it declares the FMU's variables (the single source
 //! of their names, value references, units, ranges and descriptions) and
-//! binds them to the physics and control code.
+//! binds them to the physics and control code; [`closed_loop`] declares
+//! the systems of FMUs that the SSP files carry.
 
+pub mod closed_loop;
 mod common;
 pub mod flexible_joint;
 pub mod reference;

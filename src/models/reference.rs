@@ -8,9 +8,9 @@ use crate::fmi2::model::DefaultExperiment;
 use crate::fmi2::{Model, ModelSpec, Values, Variable};
 
 /// Values of the `shape` parameter.
-const SHAPE_CONSTANT: i32 = 0;
-const SHAPE_SINE: i32 = 1;
-const SHAPE_POINT_TO_POINT: i32 = 2;
+pub const SHAPE_CONSTANT: i32 = 0;
+pub const SHAPE_SINE: i32 = 1;
+pub const SHAPE_POINT_TO_POINT: i32 = 2;
 
 declare_variables! {
     pub enum Var {
