@@ -5,11 +5,17 @@ reference, hands both to the controller, reads the controller's torque
 (direct feedthrough when Ts = 0), gives it to the plant, and then steps
 all three FMUs from t to t + h. There is no algebraic loop: the plant's
 outputs are its states and do not depend on its input.
+
+Hosts that step every FMU before they exchange values (libcosim, ecos,
+fmpy.ssp) hand the controller's torque to the plant one step late; `run`
+reproduces that with `connection_delay_steps=1`, and fmpy.ssp's connectors
+that start at 0.0 with `connectors_start_at_zero=True` (see docs/HOSTS.md).
 """
 from __future__ import annotations
 
 import shutil
 import tempfile
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -80,9 +86,20 @@ class Scenario:
     plant_parameters: dict = field(default_factory=dict)
 
 
-def run(scenario: Scenario) -> dict[str, np.ndarray]:
+def run(
+    scenario: Scenario, connection_delay_steps: int = 0, connectors_start_at_zero: bool = False
+) -> dict[str, np.ndarray]:
     """Co-simulates the scenario; returns time series keyed by name (the
-    plant state, the reference, and every controller output)."""
+    plant state, the reference, and every controller output as the
+    controller computed it at each communication point).
+
+    connection_delay_steps: the plant receives the torque the controller
+    computed that many communication points earlier; before the first such
+    point, the torque of t = 0 (or 0.0 with `connectors_start_at_zero`).
+    connectors_start_at_zero: at t = 0 the controller's inputs are 0.0
+    instead of the plant's and the reference's initial outputs."""
+    if connection_delay_steps < 0:
+        raise ValueError(f"connection_delay_steps = {connection_delay_steps} must be >= 0")
     unpack_root = Path(tempfile.mkdtemp(prefix="flexjoint-"))
     components = []
     try:
@@ -107,16 +124,25 @@ def run(scenario: Scenario) -> dict[str, np.ndarray]:
         steps = int(round(scenario.stop_time / scenario.step))
         log = np.empty((steps + 1, 1 + len(STATE) + len(REFERENCE) + len(outputs)))
         h = scenario.step
+        torques_in_flight: deque[float] = deque()
         for n in range(steps + 1):
             t = n * h
             x = plant.slave.getReal(state_vr)
             r = reference.slave.getReal(ref_vr)
-            controller.slave.setReal(ctrl_in_vr, x + r)
+            zero_start = connectors_start_at_zero and n == 0
+            controller.slave.setReal(ctrl_in_vr, [0.0] * len(ctrl_in_vr) if zero_start else x + r)
             u = controller.slave.getReal(ctrl_out_vr)
             log[n] = [t, *x, *r, *u]
             if n == steps:
                 break
-            plant.slave.setReal(tau_vr, u[:1])
+            if n == 0:
+                torque_before_first = 0.0 if connectors_start_at_zero else u[0]
+            torques_in_flight.append(u[0])
+            if len(torques_in_flight) > connection_delay_steps:
+                applied = torques_in_flight.popleft()
+            else:
+                applied = torque_before_first
+            plant.slave.setReal(tau_vr, [applied])
             for c in components:
                 c.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         for c in components:
