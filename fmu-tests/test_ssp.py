@@ -1,0 +1,103 @@
+"""The SSP files of the closed loop (dist/ClosedLoop_<controller>_<case>.ssp,
+written by package-fmus): valid SSP 1.0, the FMUs of dist/ inside, every
+connector and connection a variable of those FMUs with the right causality,
+and parameter sets that are the paper's cases of study/cases.py."""
+from __future__ import annotations
+
+import sys
+import zipfile
+from pathlib import Path
+
+import fmpy.ssp
+import pytest
+from fmpy import read_model_description
+from fmpy.ssp.ssd import read_ssd
+from lxml import etree
+
+from conftest import DIST, REPO_ROOT
+
+if str(REPO_ROOT) not in sys.path:  # `study` is a package at the repository root
+    sys.path.insert(0, str(REPO_ROOT))
+from study import hosts  # noqa: E402
+from study.cases import CASES, COMMUNICATION_STEP  # noqa: E402
+from study.closed_loop import REFERENCE, STATE  # noqa: E402
+
+# fmpy ships the SSP 1.0 schemas it validates with.
+SSD_SCHEMA = Path(fmpy.ssp.__file__).parent / "schema" / "SystemStructureDescription.xsd"
+
+SSPS = [(controller, case) for controller in hosts.SSP_LABELS for case in CASES]
+
+
+def ssd_tree(path: Path) -> etree._Element:
+    with zipfile.ZipFile(path) as archive:
+        return etree.fromstring(archive.read("SystemStructure.ssd"))
+
+
+@pytest.fixture(params=SSPS, ids=[f"{hosts.SSP_LABELS[c]}-{case}" for c, case in SSPS])
+def ssp(request) -> tuple[str, str, Path]:
+    controller, case = request.param
+    try:
+        return controller, case, hosts.ssp_path(controller, case)
+    except FileNotFoundError as missing:
+        pytest.fail(str(missing), pytrace=False)
+
+
+def test_every_closed_loop_ssp_in_dist_is_one_of_the_declared_ones():
+    expected = {hosts.ssp_path(c, case).name for c, case in SSPS}
+    assert {p.name for p in DIST.glob("*.ssp")} == expected
+
+
+def test_the_ssd_is_valid_ssp_1_0(ssp):
+    _, _, path = ssp
+    schema = etree.XMLSchema(etree.parse(str(SSD_SCHEMA)))
+    tree = ssd_tree(path)
+    assert schema.validate(tree), "\n".join(str(e) for e in schema.error_log)
+    assert tree.get("version") == "1.0"
+    read_ssd(str(path), validate=True)  # and fmpy reads it
+
+
+def test_the_archive_holds_the_ssd_and_the_fmus_of_dist(ssp):
+    controller, _, path = ssp
+    with zipfile.ZipFile(path) as archive:
+        names = sorted(archive.namelist())
+        expected = sorted(["SystemStructure.ssd"] + [f"resources/{m}.fmu" for m in ("Reference", controller, "FlexibleJoint")])
+        assert names == expected
+        for name in (n for n in names if n.endswith(".fmu")):
+            assert archive.read(name) == (DIST / Path(name).name).read_bytes(), f"{name} is not dist/'s"
+
+
+def test_connectors_and_connections_are_variables_of_the_fmus(ssp):
+    controller, _, path = ssp
+    ssd = read_ssd(str(path))
+    variables = {}
+    for component in ssd.system.elements:
+        description = read_model_description(str(DIST / Path(component.source).name))
+        variables[component.name] = {v.name: v for v in description.modelVariables}
+        for connector in component.connectors:
+            variable = variables[component.name].get(connector.name)
+            assert variable is not None, f"{component.name} has no variable {connector.name}"
+            assert connector.kind == variable.causality, f"{component.name}.{connector.name}"
+    connections = {(c.endElement, c.endConnector): (c.startElement, c.startConnector) for c in ssd.system.connections}
+    expected = {("controller", name): ("plant", name) for name in STATE}
+    expected |= {("controller", name): ("reference", name) for name in REFERENCE}
+    expected[("plant", "tau")] = ("controller", "tau")
+    assert connections == expected
+    assert len(ssd.system.connections) == len(expected), "an input is fed twice"
+    controller_inputs = {n for n, v in variables["controller"].items() if v.causality == "input"}
+    assert controller_inputs == set(STATE + REFERENCE)
+
+
+def test_the_parameter_set_and_the_experiment_are_the_papers_case(ssp):
+    _, case_name, path = ssp
+    case, ssp_case = CASES[case_name], hosts.read_ssp(path)
+    assert ssp_case.parameter_set == case_name
+    assert (ssp_case.start_time, ssp_case.stop_time, ssp_case.step) == (0.0, case.stop_time, COMMUNICATION_STEP)
+    values = {(p.component, p.name): p.value for p in ssp_case.parameters}
+    assert {name: values[("plant", name)] for name in STATE} == dict(zip(STATE, case.x0))
+    reference = {name: value for (component, name), value in values.items() if component == "reference"}
+    # The SSP may spell out defaults (phase, offset) that the case leaves out.
+    assert {name: reference[name] for name in case.reference} == case.reference
+    description = read_model_description(str(DIST / "Reference.fmu"))
+    defaults = {v.name: float(v.start) for v in description.modelVariables if v.start is not None}
+    assert all(reference[name] == defaults[name] for name in reference.keys() - case.reference.keys())
+    assert not any(component == "controller" for component, _ in values), "the controllers keep the paper's defaults"
