@@ -124,7 +124,7 @@ def read_ssp(path: Path) -> SspCase:
                 (typed,) = list(p)
                 kind = etree.QName(typed).localname
                 text = typed.get("value")
-                value = {"true": 1.0, "false": 0.0}.get(text, None) if kind == "Boolean" else float(text)
+                value = float(text in ("true", "1")) if kind == "Boolean" else float(text)
                 parameters.append(Parameter(component.get("name"), p.get("name"), kind, value))
     (name,) = names  # one set per file: see src/ssp.rs
     return SspCase(
