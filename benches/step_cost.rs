@@ -88,7 +88,8 @@ impl Bench {
     /// Per round: sum(coefficient x numerator case) / sum(coefficient x
     /// denominator case).
     fn ratio(&self, numerator: &[(f64, &str)], denominator: &[(f64, &str)]) -> Vec<f64> {
-        let combine = |terms: &[(f64, &str)], i: usize| terms.iter().map(|&(k, name)| k * self.samples(name)[i]).sum::<f64>();
+        let combine =
+            |terms: &[(f64, &str)], i: usize| terms.iter().map(|&(k, name)| k * self.samples(name)[i]).sum::<f64>();
         let rounds = self.samples(numerator[0].1).len();
         (0..rounds).map(|i| combine(numerator, i) / combine(denominator, i)).collect()
     }
@@ -135,9 +136,10 @@ fn main() {
     let library_path = std::env::var("FLEXJOINT_FMU_SO")
         .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/target/release/libflexjoint_fmu.so").to_string());
     // SAFETY: the FMU binary of this crate; it stays loaded (leaked).
-    let library = leak(unsafe { libloading::Library::new(&library_path) }.unwrap_or_else(|e| {
-        panic!("cannot load {library_path}: {e} (run scripts/build-fmus first)")
-    }));
+    let library = leak(
+        unsafe { libloading::Library::new(&library_path) }
+            .unwrap_or_else(|e| panic!("cannot load {library_path}: {e} (run scripts/build-fmus first)")),
+    );
     let fmi: &'static Fmi = leak(unsafe { Fmi::loaded(library) }.expect("an FMI function is missing"));
     let (rounds, warmup, runs) = if args.quick { (100, 5, 5) } else { (4000, 50, 60) };
     let rounds = args.rounds.unwrap_or(rounds);
@@ -180,7 +182,8 @@ fn main() {
         controller.setup_experiment(0.0);
         controller.enter_initialization_mode();
         controller.exit_initialization_mode();
-        let inputs_vr: [u32; 9] = std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
+        let inputs_vr: [u32; 9] =
+            std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
         let tau_vr = [controller.vr("tau")];
         let mut tau = [0.0];
         bench.add(
@@ -222,18 +225,14 @@ fn main() {
         let outputs_vr = REFERENCE.map(|n| reference.vr(n));
         let mut out = [0.0; 5];
         let mut t = 0.0;
-        bench.add(
-            "capi.reference.step_get5",
-            "Reference (sine) fmi2DoStep + fmi2GetReal of its 5 outputs",
-            move |n| {
-                for _ in 0..n {
-                    reference.do_step(t, H);
-                    t += H;
-                    reference.get_real(&outputs_vr, &mut out);
-                }
-                black_box(&out);
-            },
-        );
+        bench.add("capi.reference.step_get5", "Reference (sine) fmi2DoStep + fmi2GetReal of its 5 outputs", move |n| {
+            for _ in 0..n {
+                reference.do_step(t, H);
+                t += H;
+                reference.get_real(&outputs_vr, &mut out);
+            }
+            black_box(&out);
+        });
         let trajectory = Scenario::tracking(Law::Synergetic).trajectory();
         let mut step = 0u64;
         bench.add("direct.reference.sample", "Trajectory::sample (sine) called directly", move |n| {
@@ -304,12 +303,17 @@ fn main() {
         controller.setup_experiment(0.0);
         controller.enter_initialization_mode();
         controller.exit_initialization_mode();
-        let inputs_vr: [u32; 9] = std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
-        bench.add("capi.call.controller_set9", "SynergeticController fmi2SetReal of its 9 inputs (checked, stored)", move |n| {
-            for _ in 0..n {
-                controller.set_real(&inputs_vr, &inputs);
-            }
-        });
+        let inputs_vr: [u32; 9] =
+            std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
+        bench.add(
+            "capi.call.controller_set9",
+            "SynergeticController fmi2SetReal of its 9 inputs (checked, stored)",
+            move |n| {
+                for _ in 0..n {
+                    controller.set_real(&inputs_vr, &inputs);
+                }
+            },
+        );
     }
 
     // -- The units of the arithmetic limit, each as a dependent chain (as
@@ -319,13 +323,17 @@ fn main() {
         // arguments stay of order one (an Euler chain would grow them until
         // sin takes its slow path for large arguments).
         let mut x = X0;
-        bench.add("arith.derivative", "one evaluation of the plant's dynamics (FlexibleJointParams::derivative)", move |n| {
-            for _ in 0..n {
-                let d = plant_params.derivative(black_box(&x), 0.0, 0.0);
-                x = std::array::from_fn(|i| X0[i] + 1e-3 * d[i]);
-            }
-            black_box(&x);
-        });
+        bench.add(
+            "arith.derivative",
+            "one evaluation of the plant's dynamics (FlexibleJointParams::derivative)",
+            move |n| {
+                for _ in 0..n {
+                    let d = plant_params.derivative(black_box(&x), 0.0, 0.0);
+                    x = std::array::from_fn(|i| X0[i] + 1e-3 * d[i]);
+                }
+                black_box(&x);
+            },
+        );
         let mut s = 0.5f64;
         bench.add("arith.sin", "one f64::sin (glibc), argument of order one", move |n| {
             for _ in 0..n {
@@ -500,9 +508,11 @@ fn main() {
             ("max_final_state_difference", Json::from(difference)),
             (
                 "calls_per_step",
-                Json::arr(ClosedLoop::calls_per_step().into_iter().map(|(fmu, function)| {
-                    Json::obj([("fmu", Json::from(fmu)), ("function", Json::from(function))])
-                })),
+                Json::arr(
+                    ClosedLoop::calls_per_step().into_iter().map(|(fmu, function)| {
+                        Json::obj([("fmu", Json::from(fmu)), ("function", Json::from(function))])
+                    }),
+                ),
             ),
         ]));
     }
@@ -560,7 +570,10 @@ fn main() {
                     "values_per_step",
                     Json::obj(Law::ALL.map(|l| {
                         // get 4 + get 5 + set 9 + get outputs + set tau
-                        (l.key(), Json::obj([("set", Json::from(10u64)), ("get", Json::from(9 + l.outputs().len() as u64))]))
+                        (
+                            l.key(),
+                            Json::obj([("set", Json::from(10u64)), ("get", Json::from(9 + l.outputs().len() as u64))]),
+                        )
                     })),
                 ),
             ]),
@@ -595,7 +608,9 @@ fn accuracy(fmi: &'static Fmi, plant_params: &flexjoint_fmu::physics::FlexibleJo
     let max_difference = |a: &[State], b: &[State], component: Option<usize>| {
         a.iter()
             .zip(b)
-            .flat_map(|(x, y)| (0..4).filter(move |&i| component.is_none_or(|c| c == i)).map(move |i| (x[i] - y[i]).abs()))
+            .flat_map(|(x, y)| {
+                (0..4).filter(move |&i| component.is_none_or(|c| c == i)).map(move |i| (x[i] - y[i]).abs())
+            })
             .fold(0.0, f64::max)
     };
     // RK4's error scales as dt^4: err(dt) ~ |x(2 dt) - x(dt)| / 15.

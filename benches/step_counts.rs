@@ -204,10 +204,7 @@ fn main() {
         black_box(black_box(0.5f64).sin());
         black_box(black_box(0.5f64).sin_cos());
     });
-    assert!(
-        probe.sines == 2 && probe.cosines == 1,
-        "the sin/cos interposers are not in the call path: {probe:?}"
-    );
+    assert!(probe.sines == 2 && probe.cosines == 1, "the sin/cos interposers are not in the call path: {probe:?}");
 
     // Closed loop, from the first step after fmi2ExitInitializationMode.
     let mut loops = Vec::new();
@@ -315,7 +312,8 @@ fn main() {
         controller.setup_experiment(0.0);
         controller.enter_initialization_mode();
         controller.exit_initialization_mode();
-        let inputs_vr: [u32; 9] = std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
+        let inputs_vr: [u32; 9] =
+            std::array::from_fn(|i| controller.vr(if i < 4 { STATE[i] } else { REFERENCE[i - 4] }));
         let tau_vr = [controller.vr("tau")];
         let inputs = controller_inputs();
         let mut tau = [0.0];
@@ -378,8 +376,12 @@ fn main() {
         });
         plant.terminate();
         plant.free();
-        controls.push(Json::obj([("name", Json::from("refused fmi2DoStep (logs an error)")), ("counts", refused.json(1))]));
-        controls.push(Json::obj([("name", Json::from("fmi2Instantiate + fmi2FreeInstance")), ("counts", instantiate.json(1))]));
+        controls
+            .push(Json::obj([("name", Json::from("refused fmi2DoStep (logs an error)")), ("counts", refused.json(1))]));
+        controls.push(Json::obj([
+            ("name", Json::from("fmi2Instantiate + fmi2FreeInstance")),
+            ("counts", instantiate.json(1)),
+        ]));
         assert!(refused.allocations > 0 && refused.messages == 1, "the counters missed a refused call: {refused:?}");
         assert!(instantiate.allocations > 0, "the allocator missed fmi2Instantiate: {instantiate:?}");
     }

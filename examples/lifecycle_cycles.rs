@@ -13,7 +13,7 @@ use flexjoint_fmu::fmi2::api::*;
 use flexjoint_fmu::fmi2::types::*;
 use flexjoint_fmu::fmi2::xml;
 use fmi2Status::{fmi2Error, fmi2OK};
-use std::ffi::{c_char, CString};
+use std::ffi::{CString, c_char};
 use std::ptr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -69,7 +69,15 @@ fn cycle(n: usize, guids: &[CString]) {
     };
     let name = CString::new(format!("cycle {n}")).unwrap();
     unsafe {
-        let c = fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guids[index].as_ptr(), ptr::null(), &functions, fmi2False, fmi2False);
+        let c = fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guids[index].as_ptr(),
+            ptr::null(),
+            &functions,
+            fmi2False,
+            fmi2False,
+        );
         if c.is_null() {
             eprintln!("fmi2Instantiate of {} failed", spec.name);
             std::process::exit(2);
@@ -131,5 +139,9 @@ fn main() {
         eprintln!("{messages} log messages, expected {}", 2 * cycles);
         std::process::exit(2);
     }
-    println!("{cycles} life cycles over {} models in {:.2} s, {messages} refusals logged", guids.len(), started.elapsed().as_secs_f64());
+    println!(
+        "{cycles} life cycles over {} models in {:.2} s, {messages} refusals logged",
+        guids.len(),
+        started.elapsed().as_secs_f64()
+    );
 }

@@ -11,10 +11,10 @@
 //! - [`ssp`]: a general SSP 1.0 writer (systems of FMUs, their connections
 //!   and parameter sets) that knows nothing of flexible joints either.
 
-pub mod physics;
 pub mod control;
 pub mod fmi2;
 pub mod models;
+pub mod physics;
 pub mod ssp;
 
 /// The models this library exports, for the FMI layer's `fmi2Instantiate`

@@ -14,11 +14,11 @@
 //! hosts that select sets by name (ecos) and hosts that take the first set
 //! (libcosim) read the same way.
 
+use crate::fmi2::ModelSpec;
 use crate::fmi2::model::DefaultExperiment;
 use crate::fmi2::units;
-use crate::fmi2::variables::{format_number, Causality, Initial, Type, Variable};
-use crate::fmi2::xml::{escape, GENERATION_TOOL};
-use crate::fmi2::ModelSpec;
+use crate::fmi2::variables::{Causality, Initial, Type, Variable, format_number};
+use crate::fmi2::xml::{GENERATION_TOOL, escape};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -87,7 +87,10 @@ pub struct System {
 
 impl System {
     fn component(&self, name: &str) -> Result<&Component, String> {
-        self.components.iter().find(|c| c.name == name).ok_or_else(|| format!("{}: no component named {name}", self.name))
+        self.components
+            .iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| format!("{}: no component named {name}", self.name))
     }
 
     fn variable(&self, endpoint: Endpoint) -> Result<&'static Variable, String> {
@@ -125,7 +128,8 @@ impl System {
         let set = &self.parameters;
         for (i, p) in set.values.iter().enumerate() {
             let variable = self.variable(p.target)?;
-            let place = format!("{}: parameter set {}: {}.{}", self.name, set.name, p.target.component, p.target.variable);
+            let place =
+                format!("{}: parameter set {}: {}.{}", self.name, set.name, p.target.component, p.target.variable);
             if !(variable.causality == Causality::Input || variable.initial == Some(Initial::Exact)) {
                 return Err(format!("{place} is neither an input nor a variable with initial=\"exact\""));
             }
@@ -170,7 +174,9 @@ fn type_element(out: &mut String, prefix: &str, variable: &Variable, value: Opti
 fn connectors<'a>(system: &'a System, component: &'a Component) -> impl Iterator<Item = &'static Variable> + 'a {
     component.model.variables.iter().filter(move |v| match v.causality {
         Causality::Output => true,
-        Causality::Input => system.connections.iter().any(|c| c.to == Endpoint { component: component.name, variable: v.name }),
+        Causality::Input => {
+            system.connections.iter().any(|c| c.to == Endpoint { component: component.name, variable: v.name })
+        }
         _ => false,
     })
 }
@@ -189,7 +195,12 @@ pub fn system_structure_description(system: &System) -> String {
         name = escape(system.name),
         tool = GENERATION_TOOL,
     );
-    let _ = writeln!(out, "  <ssd:System name=\"{}\" description=\"{}\">", escape(system.name), escape(&system.description));
+    let _ = writeln!(
+        out,
+        "  <ssd:System name=\"{}\" description=\"{}\">",
+        escape(system.name),
+        escape(&system.description)
+    );
     out.push_str("    <ssd:Elements>\n");
     for component in &system.components {
         let _ = writeln!(
@@ -200,7 +211,8 @@ pub fn system_structure_description(system: &System) -> String {
         );
         out.push_str("        <ssd:Connectors>\n");
         for v in connectors(system, component) {
-            let _ = write!(out, "          <ssd:Connector name=\"{}\" kind=\"{}\">", escape(v.name), v.causality.name());
+            let _ =
+                write!(out, "          <ssd:Connector name=\"{}\" kind=\"{}\">", escape(v.name), v.causality.name());
             type_element(&mut out, "ssc", v, None);
             out.push_str("</ssd:Connector>\n");
         }
@@ -243,16 +255,16 @@ pub fn system_structure_description(system: &System) -> String {
 
     let mut used_units: Vec<&units::Unit> = units::UNITS
         .iter()
-        .filter(|u| {
-            system.components.iter().any(|c| connectors(system, c).any(|v| v.unit == Some(u.name)))
-        })
+        .filter(|u| system.components.iter().any(|c| connectors(system, c).any(|v| v.unit == Some(u.name))))
         .collect();
     used_units.sort_by_key(|u| u.name);
     if !used_units.is_empty() {
         out.push_str("  <ssd:Units>\n");
         for unit in used_units {
             let _ = write!(out, "    <ssc:Unit name=\"{}\"><ssc:BaseUnit", escape(unit.name));
-            for (name, exponent) in [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)] {
+            for (name, exponent) in
+                [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)]
+            {
                 if exponent != 0 {
                     let _ = write!(out, " {name}=\"{exponent}\"");
                 }
@@ -295,8 +307,11 @@ pub fn write_ssp(system: &System, fmu_folder: &Path, destination: &Path) -> Resu
         let fmu = fmu_folder.join(format!("{}.fmu", component.model.name));
         let bytes = std::fs::read(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
         // An FMU is already compressed: stored as it is.
-        zip.start_file(component.source(), SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored))
-            .map_err(|e| io(&e))?;
+        zip.start_file(
+            component.source(),
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored),
+        )
+        .map_err(|e| io(&e))?;
         zip.write_all(&bytes).map_err(|e| io(&e))?;
     }
     zip.finish().map_err(|e| io(&e))?;
@@ -402,11 +417,17 @@ mod tests {
         };
         refused(|s| s.connections[0].to = at("b", "nothing"), "b (Sink) has no variable nothing");
         refused(|s| s.connections[0].from = at("c", "y"), "no component named c");
-        refused(|s| s.connections[0] = Connection { from: at("b", "u"), to: at("a", "y") }, "does not lead from an output to an input");
+        refused(
+            |s| s.connections[0] = Connection { from: at("b", "u"), to: at("a", "y") },
+            "does not lead from an output to an input",
+        );
         refused(|s| s.connections[0].from = at("a", "on"), "joins a Boolean to a Real");
         refused(|s| s.connections.push(s.connections[0]), "already fed by another connection");
         refused(|s| s.components.push(s.components[0]), "component name a used twice");
-        refused(|s| s.parameters.values[0].target = at("b", "z"), "neither an input nor a variable with initial=\"exact\"");
+        refused(
+            |s| s.parameters.values[0].target = at("b", "z"),
+            "neither an input nor a variable with initial=\"exact\"",
+        );
         refused(|s| s.parameters.values.push(s.parameters.values[0]), "a.y is given twice");
         refused(|s| s.parameters.values[1].value = 3.0, "mode = 3 is invalid");
         refused(|s| s.experiment.step_size = 0.0, "positive step");

@@ -81,7 +81,10 @@ fn an_fmu_state_of_another_instance_is_refused_and_changes_nothing() {
     unsafe {
         assert_eq!(fmi2SetFMUstate(b.c, state_of_a), fmi2Error);
         assert_eq!(fmi2SerializedFMUstateSize(b.c, state_of_a, &mut size), fmi2Error);
-        assert_eq!(fmi2SerializeFMUstate(b.c, state_of_a, buffer.as_mut_ptr() as *mut fmi2Byte, buffer.len()), fmi2Error);
+        assert_eq!(
+            fmi2SerializeFMUstate(b.c, state_of_a, buffer.as_mut_ptr() as *mut fmi2Byte, buffer.len()),
+            fmi2Error
+        );
         let mut handle = state_of_a;
         assert_eq!(fmi2FreeFMUstate(b.c, &mut handle), fmi2Error);
         assert_eq!(handle, state_of_a, "a refused free must not touch the handle");

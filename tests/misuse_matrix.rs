@@ -27,7 +27,7 @@ use flexjoint_fmu::fmi2::instance::Instance;
 use flexjoint_fmu::fmi2::state::InstanceState;
 use flexjoint_fmu::fmi2::types::*;
 use std::collections::BTreeSet;
-use std::ffi::{c_void, CString};
+use std::ffi::{CString, c_void};
 use std::path::Path;
 use std::ptr;
 
@@ -41,21 +41,58 @@ const END: &str = "<!-- END MATRIX -->";
 
 /// The 34 functions of the FMI 2.0 common and co-simulation API.
 const EXPORTED: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 /// The states a host can bring an instance into (see the doc for error and
 /// fatal), plus "none": calls without an instance.
 const STATES: [&str; 6] = ["none", "instantiated", "initialization mode", "step complete", "step failed", "terminated"];
 
-const CLASSES: [&str; 10] =
-    ["valid", "null", "zero_length", "out_of_range", "unknown_reference", "wrong_type", "not_settable", "non_finite", "foreign", "damaged"];
+const CLASSES: [&str; 10] = [
+    "valid",
+    "null",
+    "zero_length",
+    "out_of_range",
+    "unknown_reference",
+    "wrong_type",
+    "not_settable",
+    "non_finite",
+    "foreign",
+    "damaged",
+];
 
 #[derive(Clone, Debug)]
 struct Row {
@@ -144,7 +181,9 @@ fn the_document_shows_exactly_the_data() {
             std::fs::write(&path, refreshed).unwrap();
             eprintln!("{DOC} refreshed from {DATA}: review the diff");
         } else {
-            panic!("{DOC} does not show {DATA}: run MISUSE_MATRIX_REFRESH=1 cargo test --test misuse_matrix and review the diff");
+            panic!(
+                "{DOC} does not show {DATA}: run MISUSE_MATRIX_REFRESH=1 cargo test --test misuse_matrix and review the diff"
+            );
         }
     }
 }
@@ -345,7 +384,13 @@ static SENTINEL_TEXT: &std::ffi::CStr = c"untouched";
 
 /// A getter of any type on `nvr` references (`vr`, or NULL); writes into a
 /// sentinel-filled buffer (or passes NULL) and tells whether it stayed so.
-unsafe fn getter(function: &str, c: fmi2Component, vr: Option<&[u32]>, nvr: usize, value_null: bool) -> (fmi2Status, bool) {
+unsafe fn getter(
+    function: &str,
+    c: fmi2Component,
+    vr: Option<&[u32]>,
+    nvr: usize,
+    value_null: bool,
+) -> (fmi2Status, bool) {
     let vr_ptr = vr.map_or(ptr::null(), |v| v.as_ptr());
     let n = nvr.max(1);
     unsafe {
@@ -357,15 +402,24 @@ unsafe fn getter(function: &str, c: fmi2Component, vr: Option<&[u32]>, nvr: usiz
                     fmi2GetReal(c, vr_ptr, nvr, p)
                 } else {
                     let order = vec![1; n];
-                    fmi2GetRealOutputDerivatives(c, vr_ptr, nvr, if vr.is_none() { ptr::null() } else { order.as_ptr() }, p)
+                    fmi2GetRealOutputDerivatives(
+                        c,
+                        vr_ptr,
+                        nvr,
+                        if vr.is_none() { ptr::null() } else { order.as_ptr() },
+                        p,
+                    )
                 };
                 (status, out.iter().all(|v| *v == SENTINEL))
             }
             "fmi2GetInteger" | "fmi2GetBoolean" => {
                 let mut out = vec![SENTINEL as i32; n];
                 let p = if value_null { ptr::null_mut() } else { out.as_mut_ptr() };
-                let status =
-                    if function == "fmi2GetInteger" { fmi2GetInteger(c, vr_ptr, nvr, p) } else { fmi2GetBoolean(c, vr_ptr, nvr, p) };
+                let status = if function == "fmi2GetInteger" {
+                    fmi2GetInteger(c, vr_ptr, nvr, p)
+                } else {
+                    fmi2GetBoolean(c, vr_ptr, nvr, p)
+                };
                 (status, out.iter().all(|v| *v == SENTINEL as i32))
             }
             "fmi2GetString" => {
@@ -380,7 +434,13 @@ unsafe fn getter(function: &str, c: fmi2Component, vr: Option<&[u32]>, nvr: usiz
 }
 
 /// A setter of any type; `values` converted to the function's type.
-unsafe fn setter(function: &str, c: fmi2Component, vr: Option<&[u32]>, nvr: usize, values: Option<&[f64]>) -> fmi2Status {
+unsafe fn setter(
+    function: &str,
+    c: fmi2Component,
+    vr: Option<&[u32]>,
+    nvr: usize,
+    values: Option<&[f64]>,
+) -> fmi2Status {
     let vr_ptr = vr.map_or(ptr::null(), |v| v.as_ptr());
     let text = c"text";
     unsafe {
@@ -389,7 +449,11 @@ unsafe fn setter(function: &str, c: fmi2Component, vr: Option<&[u32]>, nvr: usiz
             "fmi2SetInteger" | "fmi2SetBoolean" => {
                 let ints: Option<Vec<i32>> = values.map(|v| v.iter().map(|x| *x as i32).collect());
                 let p = ints.as_ref().map_or(ptr::null(), |v| v.as_ptr());
-                if function == "fmi2SetInteger" { fmi2SetInteger(c, vr_ptr, nvr, p) } else { fmi2SetBoolean(c, vr_ptr, nvr, p) }
+                if function == "fmi2SetInteger" {
+                    fmi2SetInteger(c, vr_ptr, nvr, p)
+                } else {
+                    fmi2SetBoolean(c, vr_ptr, nvr, p)
+                }
             }
             "fmi2SetString" => {
                 let strings: Option<Vec<fmi2String>> = values.map(|v| v.iter().map(|_| text.as_ptr()).collect());
@@ -545,7 +609,8 @@ fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
     let body_end = genuine.len() - 8;
     let reseal = |mut bytes: Vec<u8>| {
         let n = bytes.len() - 8;
-        let sum = bytes[..n].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+        let sum =
+            bytes[..n].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
         bytes[n..].copy_from_slice(&sum.to_le_bytes());
         bytes
     };
@@ -562,9 +627,15 @@ fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
         reseal(bytes)
     };
     match case {
-        "own bytes, *FMUstate=NULL" | "own bytes, *FMUstate=own state (reused)" | "size=0" | "serializedState=NULL"
-        | "FMUstate=NULL" | "*FMUstate=foreign pointer" => genuine,
-        "bytes of another instance of the model" => ctx.other.get_or_insert_with(|| Fmu::new(ctx.model)).snapshot().unwrap(),
+        "own bytes, *FMUstate=NULL"
+        | "own bytes, *FMUstate=own state (reused)"
+        | "size=0"
+        | "serializedState=NULL"
+        | "FMUstate=NULL"
+        | "*FMUstate=foreign pointer" => genuine,
+        "bytes of another instance of the model" => {
+            ctx.other.get_or_insert_with(|| Fmu::new(ctx.model)).snapshot().unwrap()
+        }
         "bytes of model Reference" => {
             let mut reference = Fmu::new("Reference");
             reference.initialize(0.0, &[]);
@@ -647,17 +718,21 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
             "fmi2SetDebugLogging" => {
                 let names: Vec<CString> = match case {
                     "on, categories=[logCalls]" => vec![c"logCalls".into()],
-                    "on, categories=[all four]" => ["logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls"]
-                        .iter()
-                        .map(|s| CString::new(*s).unwrap())
-                        .collect(),
+                    "on, categories=[all four]" => {
+                        ["logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls"]
+                            .iter()
+                            .map(|s| CString::new(*s).unwrap())
+                            .collect()
+                    }
                     "categories=[logStatusError, logNoSuch]" => vec![c"logStatusError".into(), c"logNoSuch".into()],
                     _ => vec![],
                 };
                 let pointers: Vec<fmi2String> = names.iter().map(|s| s.as_ptr()).collect();
                 ctx.mark();
                 match case {
-                    "on, categories=[logCalls]" | "on, categories=[all four]" | "categories=[logStatusError, logNoSuch]" => {
+                    "on, categories=[logCalls]"
+                    | "on, categories=[all four]"
+                    | "categories=[logStatusError, logNoSuch]" => {
                         fmi2SetDebugLogging(c, fmi2True, pointers.len(), pointers.as_ptr())
                     }
                     "off, nCategories=0" => fmi2SetDebugLogging(c, fmi2False, 0, ptr::null()),
@@ -814,7 +889,8 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                 };
                 let mut size = usize::MAX;
                 ctx.mark();
-                let status = fmi2SerializedFMUstateSize(c, state, if case == "size=NULL" { ptr::null_mut() } else { &mut size });
+                let status =
+                    fmi2SerializedFMUstateSize(c, state, if case == "size=NULL" { ptr::null_mut() } else { &mut size });
                 if status == fmi2OK {
                     assert_eq!(size, ctx.fmu().snapshot().unwrap().len());
                 } else {
@@ -830,7 +906,9 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                 };
                 let exact = ctx.fmu().snapshot().unwrap().len();
                 let size = match case {
-                    "own state, size=exact" | "serializedState=NULL" | "FMUstate=NULL" | "FMUstate=foreign pointer" => exact,
+                    "own state, size=exact" | "serializedState=NULL" | "FMUstate=NULL" | "FMUstate=foreign pointer" => {
+                        exact
+                    }
                     "own state, size=exact+100" => exact + 100,
                     "own state, size=exact-1" => exact - 1,
                     "own state, size=0" => 0,
@@ -838,7 +916,8 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                 };
                 let mut buffer = vec![0xa5u8; exact + 100];
                 ctx.mark();
-                let p = if case == "serializedState=NULL" { ptr::null_mut() } else { buffer.as_mut_ptr() as *mut fmi2Byte };
+                let p =
+                    if case == "serializedState=NULL" { ptr::null_mut() } else { buffer.as_mut_ptr() as *mut fmi2Byte };
                 let status = fmi2SerializeFMUstate(c, state, p, size);
                 if status == fmi2OK {
                     assert_eq!(&buffer[..exact], &ctx.fmu().snapshot().unwrap()[..]);
@@ -919,7 +998,11 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                 }
             }
             "fmi2DoStep" => do_step_case(ctx, case),
-            "fmi2GetStatus" | "fmi2GetRealStatus" | "fmi2GetIntegerStatus" | "fmi2GetBooleanStatus" | "fmi2GetStringStatus" => {
+            "fmi2GetStatus"
+            | "fmi2GetRealStatus"
+            | "fmi2GetIntegerStatus"
+            | "fmi2GetBooleanStatus"
+            | "fmi2GetStringStatus" => {
                 let kind = match case {
                     "s=fmi2DoStepStatus" => fmi2DoStepStatus,
                     "s=fmi2PendingStatus" => fmi2PendingStatus,
@@ -963,7 +1046,8 @@ fn first_variable(model: &str, setter: &str) -> &'static str {
 /// Deserializes `bytes` into a new FMU state of the row's instance.
 fn deserialize_own(ctx: &Ctx, bytes: &[u8]) -> fmi2FMUstate {
     let mut state = ptr::null_mut();
-    let status = unsafe { fmi2DeSerializeFMUstate(ctx.c(), bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut state) };
+    let status =
+        unsafe { fmi2DeSerializeFMUstate(ctx.c(), bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut state) };
     assert_eq!(status, fmi2OK, "{:?}", ctx.fmu().log.all());
     state
 }
@@ -985,7 +1069,11 @@ unsafe fn status_query(f: &str, c: fmi2Component, kind: fmi2StatusKind, null: bo
             "fmi2GetIntegerStatus" | "fmi2GetBooleanStatus" => {
                 let mut v = SENTINEL as i32;
                 let p = if null { ptr::null_mut() } else { &mut v as *mut i32 };
-                let s = if f == "fmi2GetIntegerStatus" { fmi2GetIntegerStatus(c, kind, p) } else { fmi2GetBooleanStatus(c, kind, p) };
+                let s = if f == "fmi2GetIntegerStatus" {
+                    fmi2GetIntegerStatus(c, kind, p)
+                } else {
+                    fmi2GetBooleanStatus(c, kind, p)
+                };
                 (s, (v != SENTINEL as i32).then_some(v as f64))
             }
             "fmi2GetStringStatus" => {
@@ -1049,7 +1137,13 @@ fn do_step_case(ctx: &mut Ctx, case: &str) -> fmi2Status {
 fn assert_usable(fmu: &mut Fmu, row: &Row) {
     let status = unsafe { fmi2Reset(fmu.c) };
     assert_eq!(status, fmi2OK, "{DATA}:{}: fmi2Reset after the call: {:?}", row.line, fmu.log.all());
-    let input = if row.model == "FlexibleJoint" { Some(("tau", 0.7)) } else if row.model == "Reference" { None } else { Some(("q1", 0.2)) };
+    let input = if row.model == "FlexibleJoint" {
+        Some(("tau", 0.7))
+    } else if row.model == "Reference" {
+        None
+    } else {
+        Some(("q1", 0.2))
+    };
     let run = |fmu: &mut Fmu| {
         fmu.initialize(0.0, &[]);
         if let Some(input) = input {
@@ -1071,8 +1165,15 @@ fn assert_usable(fmu: &mut Fmu, row: &Row) {
 fn check_row(row: &Row) {
     let here = format!("{DATA}:{} ({} in {}, {}: {})", row.line, row.function, row.state, row.class, row.case);
     let fmu = (row.state != "none").then(|| reach(row.model, &row.state));
-    let mut ctx =
-        Ctx { model: row.model, fmu, other: None, foreign: foreign_memory(), before: None, output_untouched: None, created: None };
+    let mut ctx = Ctx {
+        model: row.model,
+        fmu,
+        other: None,
+        foreign: foreign_memory(),
+        before: None,
+        output_untouched: None,
+        created: None,
+    };
     let state_before = ctx.fmu.as_ref().map(|f| f.state());
 
     let outcome = run_case(&mut ctx, row);
@@ -1089,7 +1190,11 @@ fn check_row(row: &Row) {
     };
     let expected_after = if row.after == "same" { "same" } else { row.after.as_str() };
     let same_named = state_before.map(|s| s.name()) == Some(expected_after);
-    assert!(after == expected_after || (after == "same" && same_named), "{here}: state after is {after}, expected {}", row.after);
+    assert!(
+        after == expected_after || (after == "same" && same_named),
+        "{here}: state after is {after}, expected {}",
+        row.after
+    );
 
     // Messages, and no effect of a refusal.
     if let (Some(fmu), Some((bytes, start))) = (alive, &ctx.before) {
@@ -1099,7 +1204,10 @@ fn check_row(row: &Row) {
             Outcome::Status(fmi2Error) => {
                 let logging_off = row.case.starts_with("off");
                 assert!(
-                    logging_off || errors.iter().any(|r| r.status == fmi2Error && r.message.starts_with(&format!("{}: ", row.function))),
+                    logging_off
+                        || errors
+                            .iter()
+                            .any(|r| r.status == fmi2Error && r.message.starts_with(&format!("{}: ", row.function))),
                     "{here}: refused without saying why: {since:?}"
                 );
                 assert_eq!(&fmu.snapshot().unwrap(), bytes, "{here}: a refused call changed the instance");
@@ -1108,7 +1216,10 @@ fn check_row(row: &Row) {
                 }
             }
             Outcome::Status(fmi2Discard) => {
-                assert!(since.iter().any(|r| r.category == "logStatusDiscard" && r.status == fmi2Discard), "{here}: {since:?}");
+                assert!(
+                    since.iter().any(|r| r.category == "logStatusDiscard" && r.status == fmi2Discard),
+                    "{here}: {since:?}"
+                );
             }
             Outcome::Status(fmi2OK) => assert!(errors.is_empty(), "{here}: fmi2OK but logged {errors:?}"),
             _ => {}
@@ -1132,7 +1243,8 @@ fn every_row_of_the_misuse_matrix() {
     // Anything allocated once per process (by std, and the library's table
     // of GUIDs on the first fmi2Instantiate) happens here first.
     check_row(&rows[0]);
-    let first_instantiation = rows.iter().find(|row| row.function == "fmi2Instantiate").expect("an fmi2Instantiate row");
+    let first_instantiation =
+        rows.iter().find(|row| row.function == "fmi2Instantiate").expect("an fmi2Instantiate row");
     check_row(first_instantiation);
     let mut leaks = Vec::new();
     for row in &rows {

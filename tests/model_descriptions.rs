@@ -66,6 +66,11 @@ fn the_guid_changes_when_the_interface_changes() {
     assert_ne!(changed(|v| v[0].start = Some(0.25)), base);
     assert_ne!(changed(|v| v[0].unit = Some("deg")), base);
     assert_ne!(changed(|v| v[1].name = "omega1"), base);
-    assert_ne!(changed(|v| { v.pop(); }), base);
+    assert_ne!(
+        changed(|v| {
+            v.pop();
+        }),
+        base
+    );
     assert_eq!(changed(|_| ()), base);
 }

@@ -27,7 +27,7 @@ use flexjoint_fmu::fmi2::{Causality, Initial, ModelSpec, Type, Variability, Vari
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::collections::BTreeMap;
-use std::ffi::{c_void, CString};
+use std::ffi::{CString, c_void};
 use std::ptr;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -45,29 +45,96 @@ const MAX_CALLS: usize = 400;
 
 #[derive(Clone, Debug)]
 enum Op {
-    Instantiate { slot: usize, model: usize, variant: u8 },
-    FreeInstance { slot: usize },
-    SetDebugLogging { slot: usize, on: bool, category: u8 },
-    SetupExperiment { slot: usize, start: u8 },
-    Enter { slot: usize },
-    Exit { slot: usize },
-    Terminate { slot: usize },
-    Reset { slot: usize },
-    Get { slot: usize, kind: u8, vars: Vec<u16>, null: u8 },
-    Set { slot: usize, kind: u8, items: Vec<(u16, u8)>, null: u8 },
-    DoStep { slot: usize, h: u8, point: u8 },
-    Status { slot: usize, function: u8, kind: u8, null: bool },
-    GetFMUstate { slot: usize, target: u8 },
-    SetFMUstate { slot: usize, pick: u8 },
-    FreeFMUstate { slot: usize, pick: u8 },
-    Serialize { slot: usize, pick: u8, size: u8 },
-    Deserialize { slot: usize, pick: u8, damage: u8, reuse: bool },
-    NotProvided { slot: usize, function: u8 },
-    NullInstance { function: u8 },
+    Instantiate {
+        slot: usize,
+        model: usize,
+        variant: u8,
+    },
+    FreeInstance {
+        slot: usize,
+    },
+    SetDebugLogging {
+        slot: usize,
+        on: bool,
+        category: u8,
+    },
+    SetupExperiment {
+        slot: usize,
+        start: u8,
+    },
+    Enter {
+        slot: usize,
+    },
+    Exit {
+        slot: usize,
+    },
+    Terminate {
+        slot: usize,
+    },
+    Reset {
+        slot: usize,
+    },
+    Get {
+        slot: usize,
+        kind: u8,
+        vars: Vec<u16>,
+        null: u8,
+    },
+    Set {
+        slot: usize,
+        kind: u8,
+        items: Vec<(u16, u8)>,
+        null: u8,
+    },
+    DoStep {
+        slot: usize,
+        h: u8,
+        point: u8,
+    },
+    Status {
+        slot: usize,
+        function: u8,
+        kind: u8,
+        null: bool,
+    },
+    GetFMUstate {
+        slot: usize,
+        target: u8,
+    },
+    SetFMUstate {
+        slot: usize,
+        pick: u8,
+    },
+    FreeFMUstate {
+        slot: usize,
+        pick: u8,
+    },
+    Serialize {
+        slot: usize,
+        pick: u8,
+        size: u8,
+    },
+    Deserialize {
+        slot: usize,
+        pick: u8,
+        damage: u8,
+        reuse: bool,
+    },
+    NotProvided {
+        slot: usize,
+        function: u8,
+    },
+    NullInstance {
+        function: u8,
+    },
     /// The host's ordinary next call for the instance's state (instantiate,
     /// enter and exit initialization, step, reset after a failed step or
     /// termination), so that sequences reach every state often.
-    Advance { slot: usize, model: usize, h: u8 },
+    Advance {
+        slot: usize,
+        model: usize,
+        h: u8,
+    },
 }
 
 fn op() -> impl Strategy<Value = Op> {
@@ -143,7 +210,11 @@ struct Predicted {
 
 impl Predicted {
     fn fresh(spec: &ModelSpec) -> Self {
-        Predicted { state: S::Instantiated, time: 0.0, values: spec.variables.iter().map(|v| v.start.unwrap_or(0.0)).collect() }
+        Predicted {
+            state: S::Instantiated,
+            time: 0.0,
+            values: spec.variables.iter().map(|v| v.start.unwrap_or(0.0)).collect(),
+        }
     }
 }
 
@@ -211,8 +282,8 @@ fn plant_step_fails(values: &[f64], h: f64) -> bool {
     let substeps = ((h / x("max_step")) * (1.0 - 1e-12)).ceil().max(1.0);
     // The angles enter the dynamics through sin q1 (always finite) and the
     // spring torque k (q1 - q2): equal huge angles leave the step finite.
-    let huge = ["tau", "tau_ext", "dq1", "dq2"].iter().any(|n| x(n).abs() >= 1e300)
-        || (x("q1") - x("q2")).abs() >= 1e300;
+    let huge =
+        ["tau", "tau_ext", "dq1", "dq2"].iter().any(|n| x(n).abs() >= 1e300) || (x("q1") - x("q2")).abs() >= 1e300;
     substeps > 1e7 || huge
 }
 
@@ -281,7 +352,15 @@ impl World {
 }
 
 /// Checks a status against the prediction, and the log for a refusal.
-fn expect(world: &World, slot: Option<usize>, function: &str, got: fmi2Status, want: fmi2Status, log_start: usize, op: &Op) {
+fn expect(
+    world: &World,
+    slot: Option<usize>,
+    function: &str,
+    got: fmi2Status,
+    want: fmi2Status,
+    log_start: usize,
+    op: &Op,
+) {
     tally(got);
     assert_eq!(got, want, "{function}: got {got:?}, predicted {want:?} for {op:?}");
     let Some(s) = slot.and_then(|i| world.slots[i].as_ref()) else { return };
@@ -374,7 +453,9 @@ fn run_op(world: &mut World, op: &Op) {
                 Some(S::Instantiated) => Op::Enter { slot },
                 Some(S::InitializationMode) => Op::Exit { slot },
                 // Mostly good steps, now and then one of 1e300 or a wrong point.
-                Some(S::StepComplete) => Op::DoStep { slot, h: [0, 1, 3, 4, 11, 10][h as usize], point: if h == 5 { 4 } else { 0 } },
+                Some(S::StepComplete) => {
+                    Op::DoStep { slot, h: [0, 1, 3, 4, 11, 10][h as usize], point: if h == 5 { 4 } else { 0 } }
+                }
                 Some(_) => Op::Reset { slot },
             };
             world.calls -= 1;
@@ -486,10 +567,12 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let kind = [Type::Real, Type::Integer, Type::Boolean, Type::Real][kind as usize];
             let string = matches!(*op, Op::Get { kind: 3, .. });
             let n = spec.variables.len() as u16;
-            let vrs: Vec<u32> = vars.iter().map(|v| if v % (n + 1) == n { 9999 } else { (v % (n + 1)) as u32 }).collect();
+            let vrs: Vec<u32> =
+                vars.iter().map(|v| if v % (n + 1) == n { 9999 } else { (v % (n + 1)) as u32 }).collect();
             let (vr_null, value_null) = (null == 1 && !vrs.is_empty(), null == 2 && !vrs.is_empty());
             let known = |vr: u32| spec.variable(vr).filter(|v| v.kind == kind && !string);
-            let want = if allowed("get", state) && !vr_null && !value_null && vrs.iter().all(|vr| known(*vr).is_some()) {
+            let want = if allowed("get", state) && !vr_null && !value_null && vrs.iter().all(|vr| known(*vr).is_some())
+            {
                 fmi2OK
             } else {
                 fmi2Error
@@ -513,7 +596,12 @@ fn run_instance_op(world: &mut World, op: &Op) {
                             for (vr, got) in vrs.iter().zip(&reals) {
                                 let v = &spec.variables[*vr as usize];
                                 if matches!(v.causality, Causality::Input | Causality::Parameter) {
-                                    assert_eq!(got.to_bits(), slot.predicted.values[*vr as usize].to_bits(), "{} of {model}", v.name);
+                                    assert_eq!(
+                                        got.to_bits(),
+                                        slot.predicted.values[*vr as usize].to_bits(),
+                                        "{} of {model}",
+                                        v.name
+                                    );
                                 }
                             }
                         }
@@ -582,10 +670,22 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let texts: Vec<fmi2String> = vrs.iter().map(|_| c"x".as_ptr()).collect();
             let (function, status) = unsafe {
                 match (kind, string) {
-                    (_, true) => ("fmi2SetString", fmi2SetString(c, vr_ptr, nvr, if value_null { ptr::null() } else { texts.as_ptr() })),
-                    (Type::Real, _) => ("fmi2SetReal", fmi2SetReal(c, vr_ptr, nvr, if value_null { ptr::null() } else { values.as_ptr() })),
-                    (Type::Integer, _) => ("fmi2SetInteger", fmi2SetInteger(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() })),
-                    (Type::Boolean, _) => ("fmi2SetBoolean", fmi2SetBoolean(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() })),
+                    (_, true) => (
+                        "fmi2SetString",
+                        fmi2SetString(c, vr_ptr, nvr, if value_null { ptr::null() } else { texts.as_ptr() }),
+                    ),
+                    (Type::Real, _) => (
+                        "fmi2SetReal",
+                        fmi2SetReal(c, vr_ptr, nvr, if value_null { ptr::null() } else { values.as_ptr() }),
+                    ),
+                    (Type::Integer, _) => (
+                        "fmi2SetInteger",
+                        fmi2SetInteger(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() }),
+                    ),
+                    (Type::Boolean, _) => (
+                        "fmi2SetBoolean",
+                        fmi2SetBoolean(c, vr_ptr, nvr, if value_null { ptr::null() } else { ints.as_ptr() }),
+                    ),
                 }
             };
             (function, status, want)
@@ -602,7 +702,8 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 _ => f64::NAN,
             };
             let mut want = fmi2Error;
-            if allowed("fmi2DoStep", state) && h > 0.0 && h.is_finite() && cp.is_finite() && (cp - t).abs() <= tolerance {
+            if allowed("fmi2DoStep", state) && h > 0.0 && h.is_finite() && cp.is_finite() && (cp - t).abs() <= tolerance
+            {
                 if model == "FlexibleJoint" && plant_step_fails(&slot.predicted.values, h) {
                     want = fmi2Discard;
                     slot.predicted.state = S::StepFailed;
@@ -618,9 +719,17 @@ fn run_instance_op(world: &mut World, op: &Op) {
             ("fmi2DoStep", status, want)
         }
         Op::Status { function, kind, null, .. } => {
-            let kind = [fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated, 99, -1][kind as usize];
-            let names = ["fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"];
-            let answers = (function == 1 && kind == fmi2LastSuccessfulTime) || (function == 3 && kind == fmi2Terminated);
+            let kind =
+                [fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated, 99, -1][kind as usize];
+            let names = [
+                "fmi2GetStatus",
+                "fmi2GetRealStatus",
+                "fmi2GetIntegerStatus",
+                "fmi2GetBooleanStatus",
+                "fmi2GetStringStatus",
+            ];
+            let answers =
+                (function == 1 && kind == fmi2LastSuccessfulTime) || (function == 3 && kind == fmi2Terminated);
             let want = match (allowed("status", state), null) {
                 (false, _) | (true, true) => fmi2Error,
                 (true, false) if answers => fmi2OK,
@@ -697,7 +806,8 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 handles.iter().map(|(_, h)| *h).chain([ptr::null_mut(), foreign]).collect();
             let mut handle = pick(&candidates, which).unwrap();
             let own = slot.states.iter().position(|(h, _)| *h == handle);
-            let want = if allowed("FMUstate", state) && (handle.is_null() || own.is_some()) { fmi2OK } else { fmi2Error };
+            let want =
+                if allowed("FMUstate", state) && (handle.is_null() || own.is_some()) { fmi2OK } else { fmi2Error };
             let status = unsafe { fmi2FreeFMUstate(c, &mut handle) };
             if status == fmi2OK {
                 assert!(handle.is_null());
@@ -724,7 +834,11 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 3 => (0, false),
                 _ => (exact, true),
             };
-            let want = if allowed("FMUstate", state) && given >= exact && exact > 0 && !null_buffer { fmi2OK } else { fmi2Error };
+            let want = if allowed("FMUstate", state) && given >= exact && exact > 0 && !null_buffer {
+                fmi2OK
+            } else {
+                fmi2Error
+            };
             let mut buffer = vec![0u8; exact + 10];
             let p = if null_buffer { ptr::null_mut() } else { buffer.as_mut_ptr() as *mut fmi2Byte };
             let status = unsafe { fmi2SerializeFMUstate(c, handle, p, given) };
@@ -777,9 +891,26 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let mut out = [0.0];
             let (name, status) = unsafe {
                 match function {
-                    0 => ("fmi2GetDirectionalDerivative", fmi2GetDirectionalDerivative(c, one.as_ptr(), 1, one.as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr())),
-                    1 => ("fmi2SetRealInputDerivatives", fmi2SetRealInputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr())),
-                    2 => ("fmi2GetRealOutputDerivatives", fmi2GetRealOutputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr())),
+                    0 => (
+                        "fmi2GetDirectionalDerivative",
+                        fmi2GetDirectionalDerivative(
+                            c,
+                            one.as_ptr(),
+                            1,
+                            one.as_ptr(),
+                            1,
+                            [1.0].as_ptr(),
+                            out.as_mut_ptr(),
+                        ),
+                    ),
+                    1 => (
+                        "fmi2SetRealInputDerivatives",
+                        fmi2SetRealInputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr()),
+                    ),
+                    2 => (
+                        "fmi2GetRealOutputDerivatives",
+                        fmi2GetRealOutputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()),
+                    ),
                     _ => ("fmi2CancelStep", fmi2CancelStep(c)),
                 }
             };
@@ -814,7 +945,12 @@ fn run_sequence(ops: &[Op]) {
                 for v in spec.variables.iter().filter(|v| v.kind == Type::Real) {
                     if matches!(v.causality, Causality::Input | Causality::Parameter) {
                         let got = slot.fmu.get_reals(&[v.name])[0];
-                        assert_eq!(got.to_bits(), slot.predicted.values[v.value_reference as usize].to_bits(), "{}", v.name);
+                        assert_eq!(
+                            got.to_bits(),
+                            slot.predicted.values[v.value_reference as usize].to_bits(),
+                            "{}",
+                            v.name
+                        );
                     }
                 }
             }

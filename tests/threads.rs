@@ -33,7 +33,9 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
     let k = index as f64;
     let parameters: Vec<(&str, f64)> = match model {
         "FlexibleJoint" => vec![("q1", 0.1 * k), ("dq1", 0.5), ("k", 40.0 + k), ("m", 1.0 + 0.1 * k)],
-        "SynergeticController" | "SlidingModeController" => vec![("Ts", if index.is_multiple_of(2) { 0.0 } else { 0.005 }), ("tau_max", 5.0 + k)],
+        "SynergeticController" | "SlidingModeController" => {
+            vec![("Ts", if index.is_multiple_of(2) { 0.0 } else { 0.005 }), ("tau_max", 5.0 + k)]
+        }
         _ => vec![("amplitude", 0.5 + 0.1 * k), ("omega", 0.5 + k)],
     };
     if let Some(barrier) = barrier {
@@ -52,7 +54,13 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
             "Reference" => {}
             _ => {
                 let (s, c) = (t.sin(), t.cos());
-                let inputs = [("q1", 0.3 * s + 0.01 * k), ("dq1", 0.3 * c), ("q2", 0.31 * s), ("dq2", 0.31 * c), ("xd", 0.5 * s)];
+                let inputs = [
+                    ("q1", 0.3 * s + 0.01 * k),
+                    ("dq1", 0.3 * c),
+                    ("q2", 0.31 * s),
+                    ("dq2", 0.31 * c),
+                    ("xd", 0.5 * s),
+                ];
                 assert_eq!(fmu.set_reals(&inputs), fmi2OK);
             }
         }
@@ -103,7 +111,11 @@ fn concurrent_instances_give_exactly_the_sequential_results() {
     // The instances differ from each other: the comparison is not vacuous.
     for model in 0..MODELS.len() {
         let first = &sequential[model * PER_MODEL];
-        assert!(sequential[model * PER_MODEL + 1..(model + 1) * PER_MODEL].iter().all(|r| r != first), "{}", MODELS[model]);
+        assert!(
+            sequential[model * PER_MODEL + 1..(model + 1) * PER_MODEL].iter().all(|r| r != first),
+            "{}",
+            MODELS[model]
+        );
     }
     let values: usize = sequential.iter().map(Vec::len).sum();
     println!(

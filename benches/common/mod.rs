@@ -17,8 +17,8 @@ use flexjoint_fmu::fmi2::types::*;
 use flexjoint_fmu::fmi2::{ModelSpec, Type};
 use flexjoint_fmu::physics::{FlexibleJointParams, Rk4, State};
 use std::ffi::{CStr, CString, c_void};
-use std::sync::OnceLock;
 use std::fmt::{self, Write as _};
+use std::sync::OnceLock;
 
 // Links benches/support/logger.c, whose two functions are declared below.
 use flexjoint_bench_support as _;
@@ -260,13 +260,21 @@ impl Slave {
     #[inline(always)]
     pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) {
         debug_assert_eq!(vrs.len(), out.len());
-        check(unsafe { (self.fmi.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }, "fmi2GetReal", self.spec.name);
+        check(
+            unsafe { (self.fmi.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
+            "fmi2GetReal",
+            self.spec.name,
+        );
     }
 
     #[inline(always)]
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) {
         debug_assert_eq!(vrs.len(), values.len());
-        check(unsafe { (self.fmi.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }, "fmi2SetReal", self.spec.name);
+        check(
+            unsafe { (self.fmi.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) },
+            "fmi2SetReal",
+            self.spec.name,
+        );
     }
 
     #[inline(always)]
@@ -571,7 +579,11 @@ impl DirectLaw {
         match law {
             Law::Synergetic => DirectLaw::Synergetic(SynergeticController {
                 gains: SynergeticGains { k: start(s, "K"), t1: start(s, "T1"), t2: start(s, "T2"), t3: start(s, "T3") },
-                manifold: if start(s, "exact_tracking") != 0.0 { OuterManifold::ExactTracking } else { OuterManifold::Paper },
+                manifold: if start(s, "exact_tracking") != 0.0 {
+                    OuterManifold::ExactTracking
+                } else {
+                    OuterManifold::Paper
+                },
                 model: model_params(s, "k"),
                 tau_max: start(s, "tau_max"),
             }),

@@ -36,7 +36,8 @@ fn run() -> Result<(), String> {
     for spec in flexjoint_fmu::registry() {
         spec.check_declaration()?;
         let destination = out.join(format!("{}.fmu", spec.name));
-        package::write_fmu(spec, &library_bytes, &destination).map_err(|e| format!("{}: {e}", destination.display()))?;
+        package::write_fmu(spec, &library_bytes, &destination)
+            .map_err(|e| format!("{}: {e}", destination.display()))?;
         println!("wrote {}", destination.display());
         if refresh {
             write(repository.join(format!("modelDescription/{}.xml", spec.name)), xml::model_description(spec))?;

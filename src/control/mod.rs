@@ -16,9 +16,7 @@ mod tracking;
 pub use reference::{ReferenceSample, Trajectory};
 pub use sampling::SampleClock;
 pub use sliding_mode::{SlidingModeController, SlidingModeGains, SlidingModeOutput};
-pub use synergetic::{
-    OuterManifold, SynergeticController, SynergeticGains, SynergeticOutput, SynergeticTerms,
-};
+pub use synergetic::{OuterManifold, SynergeticController, SynergeticGains, SynergeticOutput, SynergeticTerms};
 
 /// Clamps `value` to [-limit, limit]. Unlike `f64::clamp` it never panics
 /// (a NaN limit lets the value through), and a NaN value stays NaN so a
@@ -40,19 +38,11 @@ fn require(name: &str, value: f64, in_range: bool, range: &str) -> Result<(), St
     if in_range && value.is_finite() {
         Ok(())
     } else {
-        Err(format!(
-            "parameter {name} = {value} is invalid: it must be finite and {range}"
-        ))
+        Err(format!("parameter {name} = {value} is invalid: it must be finite and {range}"))
     }
 }
 
 /// Refuses a non-finite `value` of a parameter that may take any real value.
 fn require_finite(name: &str, value: f64) -> Result<(), String> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(format!(
-            "parameter {name} = {value} is invalid: it must be finite"
-        ))
-    }
+    if value.is_finite() { Ok(()) } else { Err(format!("parameter {name} = {value} is invalid: it must be finite")) }
 }

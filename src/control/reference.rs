@@ -36,12 +36,7 @@ pub enum Trajectory {
     /// smooth step over `duration`, then holds `end`. The first four
     /// derivatives vanish at both ends of the move, so xd..xd'''' are
     /// continuous and the laws never see a jump.
-    PointToPoint {
-        start: f64,
-        end: f64,
-        start_time: f64,
-        duration: f64,
-    },
+    PointToPoint { start: f64, end: f64, start_time: f64, duration: f64 },
 }
 
 /// Coefficients, by power of tau, of the smooth step
@@ -66,16 +61,8 @@ impl Trajectory {
     /// The reference and its derivatives at time `t` (s).
     pub fn sample(&self, t: f64) -> ReferenceSample {
         match *self {
-            Trajectory::Constant { value } => ReferenceSample {
-                xd: value,
-                ..ReferenceSample::default()
-            },
-            Trajectory::Sine {
-                amplitude,
-                angular_frequency: omega,
-                phase,
-                offset,
-            } => {
+            Trajectory::Constant { value } => ReferenceSample { xd: value, ..ReferenceSample::default() },
+            Trajectory::Sine { amplitude, angular_frequency: omega, phase, offset } => {
                 let (sin, cos) = (omega * t + phase).sin_cos();
                 let omega2 = omega * omega;
                 ReferenceSample {
@@ -86,17 +73,9 @@ impl Trajectory {
                     d4xd: amplitude * omega2 * omega2 * sin,
                 }
             }
-            Trajectory::PointToPoint {
-                start,
-                end,
-                start_time,
-                duration,
-            } => {
+            Trajectory::PointToPoint { start, end, start_time, duration } => {
                 let tau = (t - start_time) / duration;
-                let hold = |xd| ReferenceSample {
-                    xd,
-                    ..ReferenceSample::default()
-                };
+                let hold = |xd| ReferenceSample { xd, ..ReferenceSample::default() };
                 if tau <= 0.0 {
                     hold(start)
                 } else if tau >= 1.0 {
@@ -123,23 +102,13 @@ impl Trajectory {
     pub fn validate(&self) -> Result<(), String> {
         match *self {
             Trajectory::Constant { value } => require_finite("value", value),
-            Trajectory::Sine {
-                amplitude,
-                angular_frequency,
-                phase,
-                offset,
-            } => {
+            Trajectory::Sine { amplitude, angular_frequency, phase, offset } => {
                 require_finite("amplitude", amplitude)?;
                 require_finite("omega", angular_frequency)?;
                 require_finite("phase", phase)?;
                 require_finite("offset", offset)
             }
-            Trajectory::PointToPoint {
-                start,
-                end,
-                start_time,
-                duration,
-            } => {
+            Trajectory::PointToPoint { start, end, start_time, duration } => {
                 require_finite("start", start)?;
                 require_finite("end", end)?;
                 require_finite("start_time", start_time)?;
@@ -153,18 +122,8 @@ impl Trajectory {
 mod tests {
     use super::*;
 
-    const MOVE: Trajectory = Trajectory::PointToPoint {
-        start: 0.2,
-        end: -1.1,
-        start_time: 0.5,
-        duration: 2.0,
-    };
-    const WAVE: Trajectory = Trajectory::Sine {
-        amplitude: 0.8,
-        angular_frequency: 2.3,
-        phase: 0.4,
-        offset: -0.3,
-    };
+    const MOVE: Trajectory = Trajectory::PointToPoint { start: 0.2, end: -1.1, start_time: 0.5, duration: 2.0 };
+    const WAVE: Trajectory = Trajectory::Sine { amplitude: 0.8, angular_frequency: 2.3, phase: 0.4, offset: -0.3 };
 
     fn as_array(r: ReferenceSample) -> [f64; 5] {
         [r.xd, r.dxd, r.d2xd, r.d3xd, r.d4xd]
@@ -202,41 +161,14 @@ mod tests {
 
     #[test]
     fn point_to_point_holds_outside_its_window() {
-        assert_eq!(
-            MOVE.sample(-3.0),
-            ReferenceSample {
-                xd: 0.2,
-                ..Default::default()
-            }
-        );
-        assert_eq!(
-            MOVE.sample(0.5),
-            ReferenceSample {
-                xd: 0.2,
-                ..Default::default()
-            }
-        );
-        assert_eq!(
-            MOVE.sample(2.5),
-            ReferenceSample {
-                xd: -1.1,
-                ..Default::default()
-            }
-        );
-        assert_eq!(
-            MOVE.sample(40.0),
-            ReferenceSample {
-                xd: -1.1,
-                ..Default::default()
-            }
-        );
+        assert_eq!(MOVE.sample(-3.0), ReferenceSample { xd: 0.2, ..Default::default() });
+        assert_eq!(MOVE.sample(0.5), ReferenceSample { xd: 0.2, ..Default::default() });
+        assert_eq!(MOVE.sample(2.5), ReferenceSample { xd: -1.1, ..Default::default() });
+        assert_eq!(MOVE.sample(40.0), ReferenceSample { xd: -1.1, ..Default::default() });
         // Half way, by symmetry of the smooth step.
         let middle = MOVE.sample(1.5);
         assert!((middle.xd - (0.2 - 1.1) / 2.0).abs() < 1e-15, "{middle:?}");
-        assert!(
-            middle.d2xd.abs() < 1e-12 && middle.d4xd.abs() < 1e-12,
-            "{middle:?}"
-        );
+        assert!(middle.d2xd.abs() < 1e-12 && middle.d4xd.abs() < 1e-12, "{middle:?}");
     }
 
     #[test]
@@ -259,10 +191,7 @@ mod tests {
             for order in 0..5 {
                 let jump = (after[order] - before[order]).abs();
                 println!("jump of derivative {order} across t = {end}: {jump:.2e}");
-                assert!(
-                    jump < 1e-6,
-                    "derivative {order} jumps by {jump} at t = {end}"
-                );
+                assert!(jump < 1e-6, "derivative {order} jumps by {jump} at t = {end}");
             }
         }
     }
@@ -285,12 +214,7 @@ mod tests {
             }
         }
         // The paper's tracking reference sin(0.5 t).
-        let paper = Trajectory::Sine {
-            amplitude: 1.0,
-            angular_frequency: 0.5,
-            phase: 0.0,
-            offset: 0.0,
-        };
+        let paper = Trajectory::Sine { amplitude: 1.0, angular_frequency: 0.5, phase: 0.0, offset: 0.0 };
         assert!((paper.sample(std::f64::consts::PI).xd - 1.0).abs() < 1e-15);
         assert!((paper.sample(0.0).dxd - 0.5).abs() < 1e-15);
     }
@@ -298,61 +222,28 @@ mod tests {
     #[test]
     fn constant_has_zero_derivatives() {
         let r = Trajectory::Constant { value: 0.7 }.sample(12.0);
-        assert_eq!(
-            r,
-            ReferenceSample {
-                xd: 0.7,
-                ..Default::default()
-            }
-        );
+        assert_eq!(r, ReferenceSample { xd: 0.7, ..Default::default() });
     }
 
     #[test]
     fn validation_names_the_parameter_its_value_and_range() {
         assert!(MOVE.validate().is_ok() && WAVE.validate().is_ok());
         assert!(Trajectory::Constant { value: 1.0 }.validate().is_ok());
-        let negative_omega = Trajectory::Sine {
-            amplitude: 1.0,
-            angular_frequency: -2.0,
-            phase: 0.0,
-            offset: 0.0,
-        };
+        let negative_omega = Trajectory::Sine { amplitude: 1.0, angular_frequency: -2.0, phase: 0.0, offset: 0.0 };
         assert!(negative_omega.validate().is_ok());
 
         let message = |t: Trajectory| t.validate().unwrap_err();
-        let p2p = |duration: f64, start_time: f64| Trajectory::PointToPoint {
-            start: 0.0,
-            end: 1.0,
-            start_time,
-            duration,
-        };
-        assert_eq!(
-            message(p2p(0.0, 0.0)),
-            "parameter duration = 0 is invalid: it must be finite and > 0"
-        );
+        let p2p =
+            |duration: f64, start_time: f64| Trajectory::PointToPoint { start: 0.0, end: 1.0, start_time, duration };
+        assert_eq!(message(p2p(0.0, 0.0)), "parameter duration = 0 is invalid: it must be finite and > 0");
         assert!(message(p2p(-1.0, 0.0)).contains("duration = -1"));
         assert!(message(p2p(f64::INFINITY, 0.0)).contains("duration = inf"));
-        assert_eq!(
-            message(p2p(1.0, f64::NAN)),
-            "parameter start_time = NaN is invalid: it must be finite"
-        );
-        let bad_end = Trajectory::PointToPoint {
-            start: 0.0,
-            end: f64::NEG_INFINITY,
-            start_time: 0.0,
-            duration: 1.0,
-        };
+        assert_eq!(message(p2p(1.0, f64::NAN)), "parameter start_time = NaN is invalid: it must be finite");
+        let bad_end = Trajectory::PointToPoint { start: 0.0, end: f64::NEG_INFINITY, start_time: 0.0, duration: 1.0 };
         assert!(message(bad_end).starts_with("parameter end = -inf"));
-        let bad_start = Trajectory::PointToPoint {
-            start: f64::NAN,
-            end: 0.0,
-            start_time: 0.0,
-            duration: 1.0,
-        };
+        let bad_start = Trajectory::PointToPoint { start: f64::NAN, end: 0.0, start_time: 0.0, duration: 1.0 };
         assert!(message(bad_start).starts_with("parameter start = NaN"));
-        assert!(
-            message(Trajectory::Constant { value: f64::NAN }).starts_with("parameter value = NaN")
-        );
+        assert!(message(Trajectory::Constant { value: f64::NAN }).starts_with("parameter value = NaN"));
         let sine = |amplitude, angular_frequency, phase, offset| Trajectory::Sine {
             amplitude,
             angular_frequency,

@@ -27,13 +27,7 @@ pub struct SlidingModeGains {
 impl SlidingModeGains {
     /// The paper's gains, (s + 3)^3 on the sliding surface, with the
     /// boundary layer Phi = 1 that the paper leaves unstated.
-    pub const PAPER: Self = Self {
-        alpha1: 27.0,
-        alpha2: 27.0,
-        alpha3: 9.0,
-        gamma: 1040.0,
-        phi: 1.0,
-    };
+    pub const PAPER: Self = Self { alpha1: 27.0, alpha2: 27.0, alpha3: 9.0, gamma: 1040.0, phi: 1.0 };
 }
 
 /// The sliding-mode controller: gains, the plant model the law inverts, and
@@ -62,28 +56,13 @@ impl SlidingModeController {
     /// alpha1 e2 + alpha2 e3 + alpha3 e4 + f1'' - xd'''' at tau = 0, where
     /// f1'' = a x2^2 sin x1 - (a cos x1 + b) f1 + b (k/J)(x1 - x3) + (b/J) tau.
     fn sigma_and_drift(&self, x: &State, r: &ReferenceSample) -> (f64, f64) {
-        let SlidingModeGains {
-            alpha1,
-            alpha2,
-            alpha3,
-            ..
-        } = self.gains;
-        let TrackingErrors {
-            gravity,
-            spring,
-            sin_x1,
-            cos_x1,
-            f1,
-            e1,
-            e2,
-            e3,
-            e4,
-            ..
-        } = TrackingErrors::new(&self.model, x, r);
+        let SlidingModeGains { alpha1, alpha2, alpha3, .. } = self.gains;
+        let TrackingErrors { gravity, spring, sin_x1, cos_x1, f1, e1, e2, e3, e4, .. } =
+            TrackingErrors::new(&self.model, x, r);
         let [x1, x2, x3, _] = *x;
         let spring_acceleration = self.model.stiffness / self.model.motor_inertia * (x1 - x3);
-        let f1_rate_without_torque = gravity * x2 * x2 * sin_x1 - (gravity * cos_x1 + spring) * f1
-            + spring * spring_acceleration;
+        let f1_rate_without_torque =
+            gravity * x2 * x2 * sin_x1 - (gravity * cos_x1 + spring) * f1 + spring * spring_acceleration;
         let sigma = alpha1 * e1 + alpha2 * e2 + alpha3 * e3 + e4;
         let drift = alpha1 * e2 + alpha2 * e3 + alpha3 * e4 + f1_rate_without_torque - r.d4xd;
         (sigma, drift)
@@ -110,24 +89,14 @@ impl SlidingModeController {
         let (sigma, drift) = self.sigma_and_drift(x, r);
         let reaching = -self.gains.gamma * saturate(sigma / self.gains.phi, 1.0);
         let tau_cmd = (reaching - drift) / self.torque_gain();
-        SlidingModeOutput {
-            tau: saturate(tau_cmd, self.tau_max),
-            tau_cmd,
-            sigma,
-        }
+        SlidingModeOutput { tau: saturate(tau_cmd, self.tau_max), tau_cmd, sigma }
     }
 
     /// Refuses gains, torque limits and plant models for which the law is
     /// unstable, singular or unphysical, naming the first offending
     /// parameter(s) with their values and the valid range.
     pub fn validate(&self) -> Result<(), String> {
-        let SlidingModeGains {
-            alpha1,
-            alpha2,
-            alpha3,
-            gamma,
-            phi,
-        } = self.gains;
+        let SlidingModeGains { alpha1, alpha2, alpha3, gamma, phi } = self.gains;
         require_finite("alpha1", alpha1)?;
         require_finite("alpha2", alpha2)?;
         require_finite("alpha3", alpha3)?;
@@ -157,11 +126,7 @@ mod tests {
     const UNLIMITED: f64 = 1e12;
 
     fn paper_controller() -> SlidingModeController {
-        SlidingModeController {
-            gains: SlidingModeGains::PAPER,
-            model: FlexibleJointParams::PAPER,
-            tau_max: 10.0,
-        }
+        SlidingModeController { gains: SlidingModeGains::PAPER, model: FlexibleJointParams::PAPER, tau_max: 10.0 }
     }
 
     #[test]
@@ -186,48 +151,26 @@ mod tests {
             let r = trajectory.sample(t);
             let tau = rng.uniform(-50.0, 50.0);
             let closed_form = controller.sigma_rate(&x, &r, tau);
-            let numeric = rate_along_flow(&controller.model, &x, tau, &trajectory, t, |s, r| {
-                controller.sigma(s, r)
-            });
+            let numeric = rate_along_flow(&controller.model, &x, tau, &trajectory, t, |s, r| controller.sigma(s, r));
             let error = (closed_form - numeric).abs() / (1.0 + closed_form.abs());
             worst = worst.max(error);
-            assert!(
-                error < 1e-6,
-                "case {case}: sigma' {closed_form} vs numeric {numeric}\n{controller:?}"
-            );
+            assert!(error < 1e-6, "case {case}: sigma' {closed_form} vs numeric {numeric}\n{controller:?}");
 
             let out = controller.compute(&x, &r);
             let SlidingModeGains { gamma, phi, .. } = controller.gains;
             let imposed = -gamma * (out.sigma / phi).clamp(-1.0, 1.0);
             let achieved = controller.sigma_rate(&x, &r, out.tau_cmd);
-            assert!(
-                (achieved - imposed).abs() < 1e-9 * (1.0 + gamma),
-                "case {case}: {achieved} vs {imposed}"
-            );
+            assert!((achieved - imposed).abs() < 1e-9 * (1.0 + gamma), "case {case}: {achieved} vs {imposed}");
         }
-        println!(
-            "sliding mode: worst relative mismatch of closed-form sigma' vs the flow: {worst:.2e}"
-        );
+        println!("sliding mode: worst relative mismatch of closed-form sigma' vs the flow: {worst:.2e}");
     }
 
     #[test]
     fn sigma_decays_exponentially_inside_a_wide_layer() {
         // Phi = 200 keeps |sigma / Phi| < 1 from X0, so sigma' = -(Gamma/Phi) sigma.
-        let gains = SlidingModeGains {
-            phi: 200.0,
-            ..SlidingModeGains::PAPER
-        };
-        let controller = SlidingModeController {
-            gains,
-            tau_max: UNLIMITED,
-            ..paper_controller()
-        };
-        let sine = Trajectory::Sine {
-            amplitude: 1.0,
-            angular_frequency: 0.5,
-            phase: 0.0,
-            offset: 0.0,
-        };
+        let gains = SlidingModeGains { phi: 200.0, ..SlidingModeGains::PAPER };
+        let controller = SlidingModeController { gains, tau_max: UNLIMITED, ..paper_controller() };
+        let sine = Trajectory::Sine { amplitude: 1.0, angular_frequency: 0.5, phase: 0.0, offset: 0.0 };
         let rate = gains.gamma / gains.phi;
         let sigma0 = controller.sigma(&X0, &sine.sample(0.0));
         let (mut worst, mut widest, mut last_error) = (0.0f64, 0.0f64, 0.0);
@@ -250,22 +193,14 @@ mod tests {
              max |sigma/Phi| = {widest:.3}, e1(10 s) = {last_error:.2e}"
         );
         assert!(widest < 1.0, "left the boundary layer");
-        assert!(
-            worst < 1e-8,
-            "sigma deviates from the exponential by {worst} (relative)"
-        );
+        assert!(worst < 1e-8, "sigma deviates from the exponential by {worst} (relative)");
         assert!(last_error.abs() < 1e-6, "e1 = {last_error} after 10 s");
     }
 
     #[test]
     fn refuses_a_sliding_polynomial_that_is_not_hurwitz() {
         let with = |alpha1, alpha2, alpha3| SlidingModeController {
-            gains: SlidingModeGains {
-                alpha1,
-                alpha2,
-                alpha3,
-                ..SlidingModeGains::PAPER
-            },
+            gains: SlidingModeGains { alpha1, alpha2, alpha3, ..SlidingModeGains::PAPER },
             ..paper_controller()
         };
         assert!(with(27.0, 27.0, 9.0).validate().is_ok());
@@ -278,36 +213,13 @@ mod tests {
         );
         // alpha3 = 0, alpha1 = 0, the marginal alpha3 alpha2 = alpha1 and all
         // coefficients negative (alpha3 alpha2 > alpha1 would hold).
-        for (a1, a2, a3) in [
-            (27.0, 27.0, 0.0),
-            (0.0, 27.0, 9.0),
-            (9.0, 3.0, 3.0),
-            (-1.0, -5.0, -5.0),
-        ] {
+        for (a1, a2, a3) in [(27.0, 27.0, 0.0), (0.0, 27.0, 9.0), (9.0, 3.0, 3.0), (-1.0, -5.0, -5.0)] {
             let message = with(a1, a2, a3).validate().unwrap_err();
-            assert!(
-                message.contains("must be Hurwitz") && message.contains(&format!("alpha3 = {a3}")),
-                "{message}"
-            );
+            assert!(message.contains("must be Hurwitz") && message.contains(&format!("alpha3 = {a3}")), "{message}");
         }
-        assert!(
-            with(f64::NAN, 27.0, 9.0)
-                .validate()
-                .unwrap_err()
-                .starts_with("parameter alpha1 = NaN")
-        );
-        assert!(
-            with(27.0, f64::INFINITY, 9.0)
-                .validate()
-                .unwrap_err()
-                .starts_with("parameter alpha2 = inf")
-        );
-        assert!(
-            with(27.0, 27.0, f64::NAN)
-                .validate()
-                .unwrap_err()
-                .starts_with("parameter alpha3 = NaN")
-        );
+        assert!(with(f64::NAN, 27.0, 9.0).validate().unwrap_err().starts_with("parameter alpha1 = NaN"));
+        assert!(with(27.0, f64::INFINITY, 9.0).validate().unwrap_err().starts_with("parameter alpha2 = inf"));
+        assert!(with(27.0, 27.0, f64::NAN).validate().unwrap_err().starts_with("parameter alpha3 = NaN"));
     }
 
     #[test]
@@ -322,10 +234,7 @@ mod tests {
             assert_eq!(out.tau, 10.0 * sign);
         }
         let gentle = controller.compute(&[1e-5, 0.0, 1e-5, 0.0], &r);
-        assert!(
-            gentle.tau_cmd.abs() < 10.0 && gentle.tau == gentle.tau_cmd,
-            "{gentle:?}"
-        );
+        assert!(gentle.tau_cmd.abs() < 10.0 && gentle.tau == gentle.tau_cmd, "{gentle:?}");
     }
 
     #[test]
@@ -336,10 +245,7 @@ mod tests {
         let paper = SlidingModeGains::PAPER;
         let message = |c: SlidingModeController| c.validate().unwrap_err();
         assert_eq!(
-            message(with_gains(SlidingModeGains {
-                gamma: 0.0,
-                ..paper
-            })),
+            message(with_gains(SlidingModeGains { gamma: 0.0, ..paper })),
             "parameter Gamma = 0 is invalid: it must be finite and > 0"
         );
         assert_eq!(
@@ -347,31 +253,18 @@ mod tests {
             "parameter Phi = -1 is invalid: it must be finite and > 0"
         );
         assert!(
-            message(with_gains(SlidingModeGains {
-                phi: f64::INFINITY,
-                ..paper
-            }))
-            .starts_with("parameter Phi = inf")
+            message(with_gains(SlidingModeGains { phi: f64::INFINITY, ..paper })).starts_with("parameter Phi = inf")
         );
         assert_eq!(
-            message(SlidingModeController {
-                tau_max: -10.0,
-                ..good
-            }),
+            message(SlidingModeController { tau_max: -10.0, ..good }),
             "parameter tau_max = -10 is invalid: it must be finite and > 0"
         );
-        let model = FlexibleJointParams {
-            motor_inertia: 0.0,
-            ..FlexibleJointParams::PAPER
-        };
+        let model = FlexibleJointParams { motor_inertia: 0.0, ..FlexibleJointParams::PAPER };
         assert_eq!(
             message(SlidingModeController { model, ..good }),
             "parameter J = 0 is invalid: it must be finite and > 0"
         );
-        let model = FlexibleJointParams {
-            stiffness: f64::NAN,
-            ..FlexibleJointParams::PAPER
-        };
+        let model = FlexibleJointParams { stiffness: f64::NAN, ..FlexibleJointParams::PAPER };
         assert!(message(SlidingModeController { model, ..good }).starts_with("parameter k = NaN"));
     }
 }

@@ -33,12 +33,7 @@ pub struct SynergeticGains {
 
 impl SynergeticGains {
     /// The paper's gains.
-    pub const PAPER: Self = Self {
-        k: -31.0,
-        t1: 0.2,
-        t2: 0.2,
-        t3: 0.3,
-    };
+    pub const PAPER: Self = Self { k: -31.0, t1: 0.2, t2: 0.2, t3: 0.3 };
 }
 
 /// Choice of the outer manifold psi3.
@@ -101,30 +96,11 @@ pub struct SynergeticTerms {
 impl SynergeticController {
     /// The law and all its intermediate terms at state `x` and reference `r`.
     pub fn manifolds(&self, x: &State, r: &ReferenceSample) -> SynergeticTerms {
-        let SynergeticGains {
-            k: gain,
-            t1,
-            t2,
-            t3,
-        } = self.gains;
-        let FlexibleJointParams {
-            stiffness,
-            motor_inertia,
-            ..
-        } = self.model;
+        let SynergeticGains { k: gain, t1, t2, t3 } = self.gains;
+        let FlexibleJointParams { stiffness, motor_inertia, .. } = self.model;
         let [x1, x2, x3, x4] = *x;
-        let TrackingErrors {
-            gravity,
-            spring,
-            sin_x1,
-            cos_x1,
-            f1,
-            e1,
-            e2,
-            e3,
-            e4,
-            ..
-        } = TrackingErrors::new(&self.model, x, r);
+        let TrackingErrors { gravity, spring, sin_x1, cos_x1, f1, e1, e2, e3, e4, .. } =
+            TrackingErrors::new(&self.model, x, r);
 
         // x2' = v = c0 e1 + c1 e2 + w imposes T3 psi3' + psi3 = 0; w and its
         // derivatives are the feed-forward of the chosen outer manifold.
@@ -141,8 +117,7 @@ impl SynergeticController {
         let phi2 = x1 + gravity_over_spring * sin_x1 + v / spring;
         let psi2 = x3 - phi2;
         let dphi2 = x2 * (1.0 + gravity_over_spring * cos_x1) + (c0 * e2 + c1 * e3 + dw) / spring;
-        let ddphi2 = f1 * (1.0 + gravity_over_spring * cos_x1)
-            - gravity_over_spring * x2 * x2 * sin_x1
+        let ddphi2 = f1 * (1.0 + gravity_over_spring * cos_x1) - gravity_over_spring * x2 * x2 * sin_x1
             + (c0 * e3 + c1 * e4 + ddw) / spring;
 
         // phi1 imposes T2 psi2' + psi2 = 0 on x3' = phi1; x4 - dphi2 = psi2'.
@@ -153,18 +128,7 @@ impl SynergeticController {
         // s1' = (k/J)(x1 - x3) + tau/J - dphi1 = -s1/T1.
         let tau_cmd = -stiffness * (x1 - x3) + motor_inertia * (dphi1 - s1 / t1);
 
-        SynergeticTerms {
-            v,
-            phi2,
-            dphi2,
-            ddphi2,
-            phi1,
-            dphi1,
-            psi3,
-            psi2,
-            s1,
-            tau_cmd,
-        }
+        SynergeticTerms { v, phi2, dphi2, ddphi2, phi1, dphi1, psi3, psi2, s1, tau_cmd }
     }
 
     /// The torque to apply at state `x` and reference `r`.
@@ -206,12 +170,7 @@ mod tests {
     const STEP: f64 = 1e-3;
     const UNLIMITED: f64 = 1e12;
     const REGULATION: Trajectory = Trajectory::Constant { value: 0.0 };
-    const PAPER_SINE: Trajectory = Trajectory::Sine {
-        amplitude: 1.0,
-        angular_frequency: 0.5,
-        phase: 0.0,
-        offset: 0.0,
-    };
+    const PAPER_SINE: Trajectory = Trajectory::Sine { amplitude: 1.0, angular_frequency: 0.5, phase: 0.0, offset: 0.0 };
 
     fn paper_controller(manifold: OuterManifold) -> SynergeticController {
         SynergeticController {
@@ -245,14 +204,9 @@ mod tests {
                 let (x, trajectory, t) = (rng.state(), rng.sine(), rng.uniform(0.0, 10.0));
                 let terms = controller.manifolds(&x, &trajectory.sample(t));
                 let rate = |signal: fn(&SynergeticTerms) -> f64| {
-                    rate_along_flow(
-                        &controller.model,
-                        &x,
-                        terms.tau_cmd,
-                        &trajectory,
-                        t,
-                        |s, r| signal(&controller.manifolds(s, r)),
-                    )
+                    rate_along_flow(&controller.model, &x, terms.tau_cmd, &trajectory, t, |s, r| {
+                        signal(&controller.manifolds(s, r))
+                    })
                 };
                 let SynergeticGains { t1, t2, t3, .. } = controller.gains;
                 let spring = controller.model.spring_coefficient();
@@ -262,11 +216,7 @@ mod tests {
                     ("phi1'", terms.dphi1, rate(|m| m.phi1)),
                     ("s1'", -terms.s1 / t1, rate(|m| m.s1)),
                     ("psi2'", terms.s1 - terms.psi2 / t2, rate(|m| m.psi2)),
-                    (
-                        "psi3'",
-                        spring * terms.psi2 - terms.psi3 / t3,
-                        rate(|m| m.psi3),
-                    ),
+                    ("psi3'", spring * terms.psi2 - terms.psi3 / t3, rate(|m| m.psi3)),
                 ];
                 for (name, closed_form, numeric) in checks {
                     let error = (closed_form - numeric).abs() / (1.0 + closed_form.abs());
@@ -278,20 +228,14 @@ mod tests {
                 }
             }
         }
-        println!(
-            "synergetic: worst relative mismatch of closed-form rates vs the flow: {worst:.2e}"
-        );
+        println!("synergetic: worst relative mismatch of closed-form rates vs the flow: {worst:.2e}");
     }
 
     /// Divided-difference kernels of the cascade's exact solution, for decay
     /// rates p, q, r: `single(p, q) = ∫0^t e^(-p s) e^(-q (t-s)) ds` and
     /// `double(p, q, r)` = the same convolution once more with e^(-r t).
     fn single(p: f64, q: f64, t: f64) -> f64 {
-        if p == q {
-            t * (-p * t).exp()
-        } else {
-            ((-p * t).exp() - (-q * t).exp()) / (q - p)
-        }
+        if p == q { t * (-p * t).exp() } else { ((-p * t).exp() - (-q * t).exp()) / (q - p) }
     }
 
     fn double(p: f64, q: f64, r: f64, t: f64) -> f64 {
@@ -318,20 +262,12 @@ mod tests {
     fn closed_loop_follows_the_linear_cascade() {
         // The paper's gains (T1 = T2, a Jordan block) and a set with three
         // distinct time constants, both variants, regulating and tracking.
-        let distinct = SynergeticGains {
-            k: -12.0,
-            t1: 0.1,
-            t2: 0.25,
-            t3: 0.4,
-        };
+        let distinct = SynergeticGains { k: -12.0, t1: 0.1, t2: 0.25, t3: 0.4 };
         let tolerance = 1e-8;
         for gains in [SynergeticGains::PAPER, distinct] {
             for manifold in VARIANTS {
                 for trajectory in [REGULATION, PAPER_SINE] {
-                    let controller = SynergeticController {
-                        gains,
-                        ..paper_controller(manifold)
-                    };
+                    let controller = SynergeticController { gains, ..paper_controller(manifold) };
                     let b = controller.model.spring_coefficient();
                     let start = controller.compute(&X0, &trajectory.sample(0.0));
                     let z0 = [start.s1, start.psi2, start.psi3];
@@ -354,11 +290,7 @@ mod tests {
                     );
                     println!(
                         "{gains:?} {manifold:?} {}: |z(0)| = {scale:.2}, worst |z - exact| / |z(0)| = {worst:.2e}",
-                        if trajectory == REGULATION {
-                            "regulation"
-                        } else {
-                            "sin(0.5t)"
-                        }
+                        if trajectory == REGULATION { "regulation" } else { "sin(0.5t)" }
                     );
                     assert!(worst < tolerance, "cascade deviates by {worst} (relative)");
                 }
@@ -420,10 +352,7 @@ mod tests {
             "variant A: steady error amplitude {measured:.6} rad, predicted {predicted:.6}, relative deviation {deviation:.2e}"
         );
         assert!((predicted - 0.01613).abs() < 1e-5);
-        assert!(
-            deviation.abs() < 0.02,
-            "amplitude {measured} vs {predicted}"
-        );
+        assert!(deviation.abs() < 0.02, "amplitude {measured} vs {predicted}");
     }
 
     #[test]
@@ -435,10 +364,7 @@ mod tests {
 
     #[test]
     fn torque_is_clamped_to_the_limit() {
-        let controller = SynergeticController {
-            tau_max: 10.0,
-            ..paper_controller(OuterManifold::Paper)
-        };
+        let controller = SynergeticController { tau_max: 10.0, ..paper_controller(OuterManifold::Paper) };
         let r = REGULATION.sample(0.0);
         // The law is odd in x for xd = 0, so x and -x test both limits.
         let far = [1.0, 2.0, 0.0, 0.0];
@@ -453,18 +379,12 @@ mod tests {
         assert_eq!(gentle.tau, gentle.tau_cmd);
         let terms = controller.manifolds(&X0, &r);
         let out = controller.compute(&X0, &r);
-        assert_eq!(
-            (out.tau_cmd, out.psi3, out.psi2, out.s1),
-            (terms.tau_cmd, terms.psi3, terms.psi2, terms.s1)
-        );
+        assert_eq!((out.tau_cmd, out.psi3, out.psi2, out.s1), (terms.tau_cmd, terms.psi3, terms.psi2, terms.s1));
     }
 
     #[test]
     fn validation_names_the_parameter_its_value_and_range() {
-        let good = SynergeticController {
-            tau_max: 10.0,
-            ..paper_controller(OuterManifold::Paper)
-        };
+        let good = SynergeticController { tau_max: 10.0, ..paper_controller(OuterManifold::Paper) };
         assert!(good.validate().is_ok());
         let with_gains = |gains| SynergeticController { gains, ..good };
         let message = |c: SynergeticController| c.validate().unwrap_err();
@@ -474,81 +394,33 @@ mod tests {
             "parameter K = 0 is invalid: it must be finite and < 0"
         );
         assert!(message(with_gains(SynergeticGains { k: 2.5, ..paper })).contains("K = 2.5"));
-        assert!(
-            message(with_gains(SynergeticGains {
-                k: f64::NEG_INFINITY,
-                ..paper
-            }))
-            .contains("K = -inf")
-        );
+        assert!(message(with_gains(SynergeticGains { k: f64::NEG_INFINITY, ..paper })).contains("K = -inf"));
         assert_eq!(
             message(with_gains(SynergeticGains { t1: 0.0, ..paper })),
             "parameter T1 = 0 is invalid: it must be finite and > 0"
         );
-        assert!(
-            message(with_gains(SynergeticGains { t2: -0.2, ..paper }))
-                .starts_with("parameter T2 = -0.2")
-        );
-        assert!(
-            message(with_gains(SynergeticGains {
-                t3: f64::NAN,
-                ..paper
-            }))
-            .starts_with("parameter T3 = NaN")
-        );
+        assert!(message(with_gains(SynergeticGains { t2: -0.2, ..paper })).starts_with("parameter T2 = -0.2"));
+        assert!(message(with_gains(SynergeticGains { t3: f64::NAN, ..paper })).starts_with("parameter T3 = NaN"));
         assert_eq!(
-            message(SynergeticController {
-                tau_max: 0.0,
-                ..good
-            }),
+            message(SynergeticController { tau_max: 0.0, ..good }),
             "parameter tau_max = 0 is invalid: it must be finite and > 0"
         );
-        assert!(
-            message(SynergeticController {
-                tau_max: f64::INFINITY,
-                ..good
-            })
-            .contains("tau_max = inf")
-        );
+        assert!(message(SynergeticController { tau_max: f64::INFINITY, ..good }).contains("tau_max = inf"));
         let with_model = |model| SynergeticController { model, ..good };
         let plant = FlexibleJointParams::PAPER;
         for (model, expected) in [
+            (FlexibleJointParams { stiffness: 0.0, ..plant }, "parameter k = 0 is invalid: it must be finite and > 0"),
             (
-                FlexibleJointParams {
-                    stiffness: 0.0,
-                    ..plant
-                },
-                "parameter k = 0 is invalid: it must be finite and > 0",
-            ),
-            (
-                FlexibleJointParams {
-                    link_inertia: -1.0,
-                    ..plant
-                },
+                FlexibleJointParams { link_inertia: -1.0, ..plant },
                 "parameter I = -1 is invalid: it must be finite and > 0",
             ),
             (
-                FlexibleJointParams {
-                    motor_inertia: 0.0,
-                    ..plant
-                },
+                FlexibleJointParams { motor_inertia: 0.0, ..plant },
                 "parameter J = 0 is invalid: it must be finite and > 0",
             ),
-            (
-                FlexibleJointParams { m: -1.0, ..plant },
-                "parameter m = -1 is invalid: it must be finite and >= 0",
-            ),
-            (
-                FlexibleJointParams {
-                    l: f64::NAN,
-                    ..plant
-                },
-                "parameter l = NaN is invalid: it must be finite and >= 0",
-            ),
-            (
-                FlexibleJointParams { g: -9.81, ..plant },
-                "parameter g = -9.81 is invalid: it must be finite and >= 0",
-            ),
+            (FlexibleJointParams { m: -1.0, ..plant }, "parameter m = -1 is invalid: it must be finite and >= 0"),
+            (FlexibleJointParams { l: f64::NAN, ..plant }, "parameter l = NaN is invalid: it must be finite and >= 0"),
+            (FlexibleJointParams { g: -9.81, ..plant }, "parameter g = -9.81 is invalid: it must be finite and >= 0"),
         ] {
             assert_eq!(message(with_model(model)), expected);
         }

@@ -32,12 +32,7 @@ impl Xorshift {
     }
 
     pub fn state(&mut self) -> State {
-        [
-            self.uniform(-2.0, 2.0),
-            self.uniform(-3.0, 3.0),
-            self.uniform(-2.0, 2.0),
-            self.uniform(-3.0, 3.0),
-        ]
+        [self.uniform(-2.0, 2.0), self.uniform(-3.0, 3.0), self.uniform(-2.0, 2.0), self.uniform(-3.0, 3.0)]
     }
 
     /// A sine reference, so that every derivative of xd is non-zero.
@@ -68,8 +63,7 @@ pub fn rate_along_flow(
     let xdot = model.derivative(x, tau, 0.0);
     let ahead: State = std::array::from_fn(|i| x[i] + eps * xdot[i]);
     let behind: State = std::array::from_fn(|i| x[i] - eps * xdot[i]);
-    (signal(&ahead, &trajectory.sample(t + eps)) - signal(&behind, &trajectory.sample(t - eps)))
-        / (2.0 * eps)
+    (signal(&ahead, &trajectory.sample(t + eps)) - signal(&behind, &trajectory.sample(t - eps))) / (2.0 * eps)
 }
 
 /// Integrates the continuous-time closed loop `x' = f(x, control(x, xd(t)))`

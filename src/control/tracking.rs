@@ -31,16 +31,6 @@ impl TrackingErrors {
         let (sin_x1, cos_x1) = x1.sin_cos();
         let f1 = -gravity * sin_x1 - spring * (x1 - x3);
         let df1 = -(gravity * cos_x1 + spring) * x2 + spring * x4;
-        Self {
-            gravity,
-            spring,
-            sin_x1,
-            cos_x1,
-            f1,
-            e1: x1 - r.xd,
-            e2: x2 - r.dxd,
-            e3: f1 - r.d2xd,
-            e4: df1 - r.d3xd,
-        }
+        Self { gravity, spring, sin_x1, cos_x1, f1, e1: x1 - r.xd, e2: x2 - r.dxd, e3: f1 - r.d2xd, e4: df1 - r.d3xd }
     }
 }

@@ -14,12 +14,12 @@
 //! or a too-short array cannot be detected.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::instance::{BooleanValue, HostValue, Instance, IntegerValue, Logger, RealValue, INSTANCE_MAGIC};
+use super::instance::{BooleanValue, HostValue, INSTANCE_MAGIC, Instance, IntegerValue, Logger, RealValue};
 use super::state::Function;
 use super::types::*;
 use super::xml;
-use std::ffi::{c_char, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
@@ -150,12 +150,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return refuse("instanceName is NULL or empty".into());
         }
         if fmuType != fmi2CoSimulation {
-            return refuse(format!("fmuType {fmuType} is not supported: these FMUs offer co-simulation only (fmi2CoSimulation = 1)"));
+            return refuse(format!(
+                "fmuType {fmuType} is not supported: these FMUs offer co-simulation only (fmi2CoSimulation = 1)"
+            ));
         }
         let Some(guid) = text(fmuGUID) else {
             return refuse("fmuGUID is NULL".into());
         };
-        let Some(spec) = crate::registry().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s) else {
+        let Some(spec) =
+            crate::registry().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s)
+        else {
             let known: Vec<String> =
                 crate::registry().iter().zip(registry_guids()).map(|(s, g)| format!("{} {g}", s.name)).collect();
             return refuse(format!(
@@ -172,10 +176,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let mut allowed = false;
-    unsafe { call(c, Function::FreeInstance, |_| {
-        allowed = true;
-        fmi2OK
-    }); }
+    unsafe {
+        call(c, Function::FreeInstance, |_| {
+            allowed = true;
+            fmi2OK
+        });
+    }
     if allowed {
         // SAFETY: `call` found a live instance at `c`, created by Box.
         let mut instance = unsafe { Box::from_raw(c as *mut Instance) };
@@ -191,20 +197,22 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    unsafe { call(c, Function::SetDebugLogging, |instance| {
-        let Some(categories) = array(categories, nCategories) else {
-            return null_argument(instance, Function::SetDebugLogging, "categories");
-        };
-        let mut names = Vec::with_capacity(categories.len());
-        for &category in categories {
-            if category.is_null() {
-                return null_argument(instance, Function::SetDebugLogging, "categories[i]");
+    unsafe {
+        call(c, Function::SetDebugLogging, |instance| {
+            let Some(categories) = array(categories, nCategories) else {
+                return null_argument(instance, Function::SetDebugLogging, "categories");
+            };
+            let mut names = Vec::with_capacity(categories.len());
+            for &category in categories {
+                if category.is_null() {
+                    return null_argument(instance, Function::SetDebugLogging, "categories[i]");
+                }
+                names.push(CStr::from_ptr(category).to_string_lossy().into_owned());
             }
-            names.push(CStr::from_ptr(category).to_string_lossy().into_owned());
-        }
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        instance.set_debug_logging(loggingOn != fmi2False, &names)
-    }) }
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            instance.set_debug_logging(loggingOn != fmi2False, &names)
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -324,16 +332,21 @@ pub unsafe extern "C" fn fmi2GetString(
     value: *mut fmi2String,
 ) -> fmi2Status {
     let function = Function::GetString;
-    unsafe { call(c, function, |instance| {
-        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-        if array_mut(value, nvr).is_none() {
-            return null_argument(instance, function, "value");
-        }
-        match vrs.first() {
-            None => fmi2OK,
-            Some(vr) => instance.error(function, &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name)),
-        }
-    }) }
+    unsafe {
+        call(c, function, |instance| {
+            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+            if array_mut(value, nvr).is_none() {
+                return null_argument(instance, function, "value");
+            }
+            match vrs.first() {
+                None => fmi2OK,
+                Some(vr) => instance.error(
+                    function,
+                    &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
+                ),
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -374,23 +387,32 @@ pub unsafe extern "C" fn fmi2SetString(
     value: *const fmi2String,
 ) -> fmi2Status {
     let function = Function::SetString;
-    unsafe { call(c, function, |instance| {
-        let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-        if array(value, nvr).is_none() {
-            return null_argument(instance, function, "value");
-        }
-        match vrs.first() {
-            None => fmi2OK,
-            Some(vr) => instance.error(function, &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name)),
-        }
-    }) }
+    unsafe {
+        call(c, function, |instance| {
+            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
+            if array(value, nvr).is_none() {
+                return null_argument(instance, function, "value");
+            }
+            match vrs.first() {
+                None => fmi2OK,
+                Some(vr) => instance.error(
+                    function,
+                    &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
+                ),
+            }
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------
 // Capabilities declared false in modelDescription.xml: refused with a reason.
 
 unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -> fmi2Status {
-    unsafe { call(c, function, |instance| instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))) }
+    unsafe {
+        call(c, function, |instance| {
+            instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -408,7 +430,12 @@ const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state be
 ///
 /// # Safety
 /// `FMUstate` must be valid for reads and writes.
-unsafe fn store_fmu_state(instance: &mut Instance, function: Function, FMUstate: *mut fmi2FMUstate, bytes: Vec<u8>) -> fmi2Status {
+unsafe fn store_fmu_state(
+    instance: &mut Instance,
+    function: Function,
+    FMUstate: *mut fmi2FMUstate,
+    bytes: Vec<u8>,
+) -> fmi2Status {
     match instance.keep_fmu_state(unsafe { *FMUstate }, bytes) {
         Some(handle) => {
             unsafe { *FMUstate = handle };
@@ -468,7 +495,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     let function = Function::SerializedFMUstateSize;
     unsafe {
         call(c, function, |instance| {
@@ -503,7 +534,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             if size < needed {
                 return instance.error(
                     function,
-                    &format!("size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"),
+                    &format!(
+                        "size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"
+                    ),
                 );
             }
             let Some(buffer) = array_mut(serializedState as *mut u8, needed) else {
@@ -597,7 +630,9 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// state machine refuses the call in every state this FMU can be in.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel")) }
+    unsafe {
+        call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel"))
+    }
 }
 
 /// Shared body of the status queries: checks the output pointer and answers
@@ -609,25 +644,27 @@ unsafe fn status_query<T>(
     value: *mut T,
     answer: impl FnOnce(&Instance, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
-    unsafe { call(c, function, |instance| {
-        if value.is_null() {
-            return null_argument(instance, function, "value");
-        }
-        match answer(instance, kind) {
-            Some(result) => {
-                value.write(result);
-                fmi2OK
+    unsafe {
+        call(c, function, |instance| {
+            if value.is_null() {
+                return null_argument(instance, function, "value");
             }
-            None => {
-                instance.log(
-                    fmi2Discard,
-                    super::logging::LogCategory::Discard,
-                    &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
-                );
-                fmi2Discard
+            match answer(instance, kind) {
+                Some(result) => {
+                    value.write(result);
+                    fmi2OK
+                }
+                None => {
+                    instance.log(
+                        fmi2Discard,
+                        super::logging::LogCategory::Discard,
+                        &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
+                    );
+                    fmi2Discard
+                }
             }
-        }
-    }) }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -637,23 +674,39 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
-    unsafe { status_query(c, Function::GetRealStatus, s, value, |instance, kind| {
-        (kind == fmi2LastSuccessfulTime).then(|| instance.last_successful_time())
-    }) }
+    unsafe {
+        status_query(c, Function::GetRealStatus, s, value, |instance, kind| {
+            (kind == fmi2LastSuccessfulTime).then(|| instance.last_successful_time())
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe { status_query(c, Function::GetIntegerStatus, s, value, |_, _| None) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     // The model never asks to end the simulation.
-    unsafe { status_query(c, Function::GetBooleanStatus, s, value, |_, kind| (kind == fmi2Terminated).then_some(fmi2False)) }
+    unsafe {
+        status_query(c, Function::GetBooleanStatus, s, value, |_, kind| (kind == fmi2Terminated).then_some(fmi2False))
+    }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe { status_query(c, Function::GetStringStatus, s, value, |_, _| None) }
 }

@@ -2,7 +2,7 @@
 //! a table of its variables generated from the same declaration as the XML.
 
 use super::model::ModelSpec;
-use super::variables::{format_number, Type, Variable};
+use super::variables::{Type, Variable, format_number};
 use super::xml::{full_description, guid};
 use std::fmt::Write;
 

@@ -13,8 +13,8 @@ use super::model::{Model, ModelSpec, Values};
 use super::snapshot::{self, InstanceSnapshot};
 use super::state::{Function, InstanceState};
 use super::types::*;
-use super::variables::{format_number, Causality, Initial, Type, Variability, Variable};
-use std::ffi::{c_char, c_void, CString};
+use super::variables::{Causality, Initial, Type, Variability, Variable, format_number};
+use std::ffi::{CString, c_char, c_void};
 
 /// Written into every live instance and cleared when it is freed, so that a
 /// pointer that is not one of our instances is refused instead of used.
@@ -246,7 +246,11 @@ impl Instance {
         {
             return self.error(
                 function,
-                &format!("stopTime {} is not a finite time at or after startTime {}", format_number(stop), format_number(start_time)),
+                &format!(
+                    "stopTime {} is not a finite time at or after startTime {}",
+                    format_number(stop),
+                    format_number(start_time)
+                ),
             );
         }
         self.time = start_time;
@@ -301,7 +305,13 @@ impl Instance {
 
     #[cold]
     #[inline(never)]
-    fn refuse_lookup(&self, function: Function, vr: fmi2ValueReference, kind: Type, found: Option<&Variable>) -> fmi2Status {
+    fn refuse_lookup(
+        &self,
+        function: Function,
+        vr: fmi2ValueReference,
+        kind: Type,
+        found: Option<&Variable>,
+    ) -> fmi2Status {
         let message = match found {
             None => format!(
                 "value reference {vr} does not exist in {} (valid: 0 to {})",
@@ -309,7 +319,12 @@ impl Instance {
                 self.spec.variables.len().saturating_sub(1)
             ),
             Some(variable) => {
-                format!("value reference {vr} ({}) is of type {}, not {}", variable.name, variable.kind.name(), kind.name())
+                format!(
+                    "value reference {vr} ({}) is of type {}, not {}",
+                    variable.name,
+                    variable.kind.name(),
+                    kind.name()
+                )
             }
         };
         self.error(function, &message)
@@ -323,7 +338,12 @@ impl Instance {
     }
 
     /// Reads the values of `vrs` into `out` (of the same length).
-    pub fn get<T: HostValue>(&mut self, function: Function, vrs: &[fmi2ValueReference], out: &mut [T::C]) -> fmi2Status {
+    pub fn get<T: HostValue>(
+        &mut self,
+        function: Function,
+        vrs: &[fmi2ValueReference],
+        out: &mut [T::C],
+    ) -> fmi2Status {
         // All references are checked before anything is written.
         for &vr in vrs {
             if let Err(status) = self.lookup(function, vr, T::KIND) {
@@ -364,7 +384,12 @@ impl Instance {
     }
 
     /// Stores `incoming` (of the same length as `vrs`) after checking all.
-    pub fn set<T: HostValue>(&mut self, function: Function, vrs: &[fmi2ValueReference], incoming: &[T::C]) -> fmi2Status {
+    pub fn set<T: HostValue>(
+        &mut self,
+        function: Function,
+        vrs: &[fmi2ValueReference],
+        incoming: &[T::C],
+    ) -> fmi2Status {
         let mut parameter_changed = false;
         // Every value is checked before any is stored: a refused call
         // changes nothing.
@@ -404,7 +429,10 @@ impl Instance {
     pub fn do_step(&mut self, current_communication_point: f64, step: f64) -> fmi2Status {
         let function = Function::DoStep;
         if !(step > 0.0 && step.is_finite()) {
-            return self.error(function, &format!("communicationStepSize {} must be positive and finite", format_number(step)));
+            return self.error(
+                function,
+                &format!("communicationStepSize {} must be positive and finite", format_number(step)),
+            );
         }
         if !current_communication_point.is_finite()
             || (current_communication_point - self.time).abs() > time_tolerance(self.time)
@@ -491,7 +519,10 @@ impl Instance {
     pub fn check_snapshot(&self, bytes: &[u8]) -> Result<(InstanceSnapshot, Box<dyn Model>), String> {
         let snapshot = snapshot::decode(bytes, self.spec.name, &self.guid, self.spec.variables.len())?;
         if !Function::GetFMUstate.allowed_in(snapshot.state) {
-            return Err(format!("the FMU state is in state {}, in which no FMU state can be saved", snapshot.state.name()));
+            return Err(format!(
+                "the FMU state is in state {}, in which no FMU state can be saved",
+                snapshot.state.name()
+            ));
         }
         let values = Values::from_slice(&snapshot.values);
         for (variable, &value) in self.spec.variables.iter().zip(values.as_slice()) {

@@ -61,11 +61,7 @@ impl LogFilter {
     }
 
     pub fn set(&mut self, category: LogCategory, on: bool) {
-        if on {
-            self.0 |= category.bit()
-        } else {
-            self.0 &= !category.bit()
-        }
+        if on { self.0 |= category.bit() } else { self.0 &= !category.bit() }
     }
 
     pub fn set_all(&mut self, on: bool) {

@@ -101,7 +101,11 @@ pub trait Model: Send {
     /// Restores what `save_state` wrote. Called on a fresh model; an error
     /// leaves the instance as it was.
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        if bytes.is_empty() { Ok(()) } else { Err(format!("{} bytes of model state for a model that keeps none", bytes.len())) }
+        if bytes.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("{} bytes of model state for a model that keeps none", bytes.len()))
+        }
     }
 }
 
@@ -137,7 +141,10 @@ impl ModelSpec {
     pub fn check_declaration(&self) -> Result<(), String> {
         for (index, v) in self.variables.iter().enumerate() {
             if v.value_reference as usize != index {
-                return Err(format!("{}: {} has value reference {} at index {index}", self.name, v.name, v.value_reference));
+                return Err(format!(
+                    "{}: {} has value reference {} at index {index}",
+                    self.name, v.name, v.value_reference
+                ));
             }
             if self.variables[..index].iter().any(|w| w.name == v.name) {
                 return Err(format!("{}: variable name {} declared twice", self.name, v.name));

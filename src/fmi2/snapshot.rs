@@ -76,7 +76,11 @@ impl<'a> Reader<'a> {
 
     pub fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
         let end = self.position.checked_add(n).filter(|&end| end <= self.bytes.len()).ok_or_else(|| {
-            format!("the bytes are truncated: {what} needs {n} bytes at offset {}, {} remain", self.position, self.bytes.len() - self.position)
+            format!(
+                "the bytes are truncated: {what} needs {n} bytes at offset {}, {} remain",
+                self.position,
+                self.bytes.len() - self.position
+            )
         })?;
         let field = &self.bytes[self.position..end];
         self.position = end;
@@ -132,7 +136,9 @@ pub fn decode(bytes: &[u8], model_name: &str, guid: &str, value_count: usize) ->
     reader.take(MAGIC.len(), "magic")?;
     let version = reader.u16("format version")?;
     if version != FORMAT_VERSION {
-        return Err(format!("FMU state format version {version} is not supported (this binary reads version {FORMAT_VERSION})"));
+        return Err(format!(
+            "FMU state format version {version} is not supported (this binary reads version {FORMAT_VERSION})"
+        ));
     }
     if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
         return Err("the bytes are corrupted or truncated (checksum mismatch)".into());
@@ -214,7 +220,8 @@ mod tests {
     #[test]
     fn every_damage_is_refused_with_a_reason() {
         let bytes = encode("Plant", GUID, &sample());
-        let refuse = |bytes: &[u8], model: &str, guid: &str, count: usize| decode(bytes, model, guid, count).unwrap_err();
+        let refuse =
+            |bytes: &[u8], model: &str, guid: &str, count: usize| decode(bytes, model, guid, count).unwrap_err();
 
         assert!(refuse(&bytes, "Other", GUID, 3).contains("belongs to model Plant"));
         assert!(refuse(&bytes, "Plant", "{x}", 3).contains("another interface version"));

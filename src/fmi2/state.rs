@@ -289,13 +289,7 @@ mod tests {
         for (function, allowed) in TABLE {
             for state in InstanceState::ALL {
                 let expected = allowed.contains(letter(state));
-                assert_eq!(
-                    function.allowed_in(state),
-                    expected,
-                    "{} in state {}",
-                    function.name(),
-                    state.name()
-                );
+                assert_eq!(function.allowed_in(state), expected, "{} in state {}", function.name(), state.name());
                 checked += 1;
             }
         }

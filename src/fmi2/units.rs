@@ -33,8 +33,16 @@ const fn base(kg: i32, m: i32, s: i32, rad: i32) -> BaseUnit {
 /// Every unit a model of this project may use. A variable naming a unit not
 /// listed here is caught by the XML generator's tests.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "rad", base: base(0, 0, 0, 1), display_units: &[DisplayUnit { name: "deg", factor: DEGREES_PER_RADIAN }] },
-    Unit { name: "rad/s", base: base(0, 0, -1, 1), display_units: &[DisplayUnit { name: "deg/s", factor: DEGREES_PER_RADIAN }] },
+    Unit {
+        name: "rad",
+        base: base(0, 0, 0, 1),
+        display_units: &[DisplayUnit { name: "deg", factor: DEGREES_PER_RADIAN }],
+    },
+    Unit {
+        name: "rad/s",
+        base: base(0, 0, -1, 1),
+        display_units: &[DisplayUnit { name: "deg/s", factor: DEGREES_PER_RADIAN }],
+    },
     Unit { name: "rad/s2", base: base(0, 0, -2, 1), display_units: &[] },
     Unit { name: "rad/s3", base: base(0, 0, -3, 1), display_units: &[] },
     Unit { name: "rad/s4", base: base(0, 0, -4, 1), display_units: &[] },

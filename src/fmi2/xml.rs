@@ -8,7 +8,7 @@
 use super::logging::LogCategory;
 use super::model::ModelSpec;
 use super::units;
-use super::variables::{format_number, Causality, Dependencies, Initial, Type, Variable};
+use super::variables::{Causality, Dependencies, Initial, Type, Variable, format_number};
 use sha2::{Digest, Sha256};
 use std::fmt::Write;
 
@@ -131,16 +131,16 @@ fn render(spec: &ModelSpec, guid: &str) -> String {
         escape(spec.name)
     );
 
-    let mut used_units: Vec<&units::Unit> = units::UNITS
-        .iter()
-        .filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name)))
-        .collect();
+    let mut used_units: Vec<&units::Unit> =
+        units::UNITS.iter().filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name))).collect();
     used_units.sort_by_key(|u| u.name);
     if !used_units.is_empty() {
         out.push_str("  <UnitDefinitions>\n");
         for unit in used_units {
             let _ = write!(out, "    <Unit name=\"{}\">\n      <BaseUnit", escape(unit.name));
-            for (name, exponent) in [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)] {
+            for (name, exponent) in
+                [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)]
+            {
                 if exponent != 0 {
                     let _ = write!(out, " {name}=\"{exponent}\"");
                 }
@@ -203,7 +203,8 @@ fn render(spec: &ModelSpec, guid: &str) -> String {
     // In co-simulation the initial unknowns are the outputs computed during
     // initialization; they may depend on any input or exact parameter, so
     // their dependencies are left to the default (all knowns).
-    let initial_unknowns = indices(spec, |v| v.causality == Causality::Output && v.initial == Some(Initial::Calculated));
+    let initial_unknowns =
+        indices(spec, |v| v.causality == Causality::Output && v.initial == Some(Initial::Calculated));
     if !initial_unknowns.is_empty() {
         out.push_str("    <InitialUnknowns>\n");
         for index in initial_unknowns {

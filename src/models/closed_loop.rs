@@ -3,8 +3,8 @@
 //! the FMUs. Every name comes from the models' declarations.
 
 use super::common::{
-    MEASURED_DQ1, MEASURED_DQ2, MEASURED_Q1, MEASURED_Q2, REFERENCE_D2XD, REFERENCE_D3XD, REFERENCE_D4XD, REFERENCE_DXD,
-    REFERENCE_XD, TORQUE,
+    MEASURED_DQ1, MEASURED_DQ2, MEASURED_Q1, MEASURED_Q2, REFERENCE_D2XD, REFERENCE_D3XD, REFERENCE_D4XD,
+    REFERENCE_DXD, REFERENCE_XD, TORQUE,
 };
 use super::{flexible_joint as plant, reference, sliding_mode_controller, synergetic_controller};
 use crate::fmi2::model::DefaultExperiment;
@@ -65,8 +65,12 @@ pub const CASES: [Case; 2] = [
 ];
 
 /// Plant outputs and the controller inputs they feed.
-const MEASUREMENTS: [(plant::Var, Variable); 4] =
-    [(plant::Var::Q1, MEASURED_Q1), (plant::Var::Dq1, MEASURED_DQ1), (plant::Var::Q2, MEASURED_Q2), (plant::Var::Dq2, MEASURED_DQ2)];
+const MEASUREMENTS: [(plant::Var, Variable); 4] = [
+    (plant::Var::Q1, MEASURED_Q1),
+    (plant::Var::Dq1, MEASURED_DQ1),
+    (plant::Var::Q2, MEASURED_Q2),
+    (plant::Var::Dq2, MEASURED_DQ2),
+];
 
 /// Reference outputs and the controller inputs they feed.
 const REFERENCE_SIGNALS: [(reference::Var, Variable); 5] = [
@@ -101,14 +105,15 @@ pub fn system(controller: &ControllerChoice, case: &Case) -> System {
     let state = MEASUREMENTS.iter().zip(case.initial_state);
     let mut values: Vec<ParameterValue> =
         state.map(|((output, _), value)| ParameterValue { target: at(PLANT, output.name()), value }).collect();
-    values.extend(case.reference.iter().map(|&(parameter, value)| ParameterValue { target: at(REFERENCE, parameter.name()), value }));
+    values.extend(
+        case.reference
+            .iter()
+            .map(|&(parameter, value)| ParameterValue { target: at(REFERENCE, parameter.name()), value }),
+    );
 
     System {
         name: "ClosedLoop",
-        description: format!(
-            "Reference -> {} -> FlexibleJoint, the paper's {} case",
-            controller.model.name, case.name
-        ),
+        description: format!("Reference -> {} -> FlexibleJoint, the paper's {} case", controller.model.name, case.name),
         components: vec![
             Component { name: REFERENCE, model: &reference::SPEC },
             Component { name: CONTROLLER, model: controller.model },
@@ -164,7 +169,9 @@ mod tests {
         let ssd = system_structure_description(&system(&CONTROLLERS[0], &CASES[0]));
         assert!(ssd.contains(r#"<ssv:Parameter name="dq2"><ssv:Real value="0.5"/></ssv:Parameter>"#));
         assert!(ssd.contains(r#"<ssv:Parameter name="shape"><ssv:Integer value="0"/></ssv:Parameter>"#));
-        assert!(ssd.contains(r#"startElement="controller" startConnector="tau" endElement="plant" endConnector="tau""#));
+        assert!(
+            ssd.contains(r#"startElement="controller" startConnector="tau" endElement="plant" endConnector="tau""#)
+        );
         assert!(ssd.contains(r#"<ssd:DefaultExperiment startTime="0" stopTime="10">"#));
     }
 }

@@ -11,13 +11,16 @@ use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting
 // the FMUs is name-to-name.
-pub const MEASURED_Q1: Variable = Variable::real("q1", "Measured link angle q1").input(0.0).unit("rad").display_unit("deg");
+pub const MEASURED_Q1: Variable =
+    Variable::real("q1", "Measured link angle q1").input(0.0).unit("rad").display_unit("deg");
 pub const MEASURED_DQ1: Variable = Variable::real("dq1", "Measured link angular velocity").input(0.0).unit("rad/s");
-pub const MEASURED_Q2: Variable = Variable::real("q2", "Measured motor angle q2").input(0.0).unit("rad").display_unit("deg");
+pub const MEASURED_Q2: Variable =
+    Variable::real("q2", "Measured motor angle q2").input(0.0).unit("rad").display_unit("deg");
 pub const MEASURED_DQ2: Variable = Variable::real("dq2", "Measured motor angular velocity").input(0.0).unit("rad/s");
 
 // Reference and its derivatives: named like the Reference FMU's outputs.
-pub const REFERENCE_XD: Variable = Variable::real("xd", "Desired link angle").input(0.0).unit("rad").display_unit("deg");
+pub const REFERENCE_XD: Variable =
+    Variable::real("xd", "Desired link angle").input(0.0).unit("rad").display_unit("deg");
 pub const REFERENCE_DXD: Variable = Variable::real("dxd", "First time derivative of xd").input(0.0).unit("rad/s");
 pub const REFERENCE_D2XD: Variable = Variable::real("d2xd", "Second time derivative of xd").input(0.0).unit("rad/s2");
 pub const REFERENCE_D3XD: Variable = Variable::real("d3xd", "Third time derivative of xd").input(0.0).unit("rad/s3");
@@ -28,7 +31,10 @@ pub const TORQUE: Variable =
 pub const TORQUE_COMMAND: Variable =
     Variable::real("tau_cmd", "Torque the law asks for, before the limit").feedthrough_output().unit("N.m");
 pub const TORQUE_LIMIT: Variable =
-    Variable::real("tau_max", "Torque limit: the applied torque is clamped to +-tau_max").parameter(10.0).above(0.0).unit("N.m");
+    Variable::real("tau_max", "Torque limit: the applied torque is clamped to +-tau_max")
+        .parameter(10.0)
+        .above(0.0)
+        .unit("N.m");
 pub const SAMPLE_PERIOD: Variable = Variable::real(
     "Ts",
     "Sample period of the digital controller: 0 = evaluated at every call (direct feedthrough); \
@@ -46,8 +52,10 @@ pub const MODEL_M: Variable = Variable::real("m", "Link mass assumed by the law"
 pub const MODEL_L: Variable =
     Variable::real("l", "Centre-of-mass distance assumed by the law").parameter(1.0).min(0.0).unit("m");
 pub const MODEL_G: Variable = Variable::real("g", "Gravity assumed by the law").parameter(9.81).min(0.0).unit("m/s2");
-pub const MODEL_I: Variable = Variable::real("I", "Link inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
-pub const MODEL_J: Variable = Variable::real("J", "Motor inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
+pub const MODEL_I: Variable =
+    Variable::real("I", "Link inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
+pub const MODEL_J: Variable =
+    Variable::real("J", "Motor inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
 pub const MODEL_K: Variable =
     Variable::real("k", "Joint stiffness assumed by the law").parameter(50.0).above(0.0).unit("N.m/rad");
 

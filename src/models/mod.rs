@@ -14,9 +14,5 @@ use crate::fmi2::ModelSpec;
 
 /// Every model this binary can instantiate; `fmi2Instantiate` picks one by
 /// GUID, and the packager writes one `.fmu` for each.
-pub const ALL: &[&ModelSpec] = &[
-    &flexible_joint::SPEC,
-    &synergetic_controller::SPEC,
-    &sliding_mode_controller::SPEC,
-    &reference::SPEC,
-];
+pub const ALL: &[&ModelSpec] =
+    &[&flexible_joint::SPEC, &synergetic_controller::SPEC, &sliding_mode_controller::SPEC, &reference::SPEC];

@@ -36,14 +36,7 @@ pub struct FlexibleJointParams {
 
 impl FlexibleJointParams {
     /// Table 1 of the paper.
-    pub const PAPER: Self = Self {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-        link_inertia: 1.0,
-        motor_inertia: 1.0,
-        stiffness: 50.0,
-    };
+    pub const PAPER: Self = Self { m: 1.0, l: 1.0, g: 9.81, link_inertia: 1.0, motor_inertia: 1.0, stiffness: 50.0 };
 
     /// Gravity coefficient a = m g l / I (1/s^2).
     pub fn gravity_coefficient(&self) -> f64 {

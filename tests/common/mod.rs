@@ -8,10 +8,10 @@ use flexjoint_fmu::fmi2::api::*;
 use flexjoint_fmu::fmi2::instance::Instance;
 use flexjoint_fmu::fmi2::state::InstanceState;
 use flexjoint_fmu::fmi2::types::*;
-use flexjoint_fmu::fmi2::{xml, ModelSpec, Type};
+use flexjoint_fmu::fmi2::{ModelSpec, Type, xml};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr;
 use std::sync::Mutex;
 
@@ -134,7 +134,8 @@ unsafe extern "C" fn record_message(
 #[cfg(not(any(all(target_arch = "x86_64", not(windows)), all(target_arch = "aarch64", target_os = "linux"))))]
 compile_error!("the test logger relies on the x86_64 System V or AArch64 Linux calling convention; see record_message");
 
-type VariadicLogger = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+type VariadicLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
 type FixedLogger =
     unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, fmi2String);
 
@@ -217,7 +218,15 @@ impl Fmu {
         let functions = callbacks(&log);
         let name = CString::new(name).unwrap();
         let c = unsafe {
-            fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid(model).as_ptr(), ptr::null(), &functions, fmi2False, fmi2False)
+            fmi2Instantiate(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid(model).as_ptr(),
+                ptr::null(),
+                &functions,
+                fmi2False,
+                fmi2False,
+            )
         };
         assert!(!c.is_null(), "instantiating {model} failed: {:?}", log.all());
         Fmu { c, model, log, time: 0.0 }
