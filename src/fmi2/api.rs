@@ -321,21 +321,20 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     unsafe { get::<BooleanValue>(c, Function::GetBoolean, vr, nvr, value) }
 }
 
-/// The models declare no String variable, so every value reference is
-/// unknown; the checks are the same as for the other types.
-///
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
+/// Shared body of `fmi2GetString` and `fmi2SetString`. The models declare
+/// no String variable, so every value reference is refused; the pointer
+/// checks are the same as for the other types.
+unsafe fn no_string_variables(
     c: fmi2Component,
+    function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    value: *mut fmi2String,
+    value_is_null: bool,
 ) -> fmi2Status {
-    let function = Function::GetString;
     unsafe {
         call(c, function, |instance| {
             let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-            if array_mut(value, nvr).is_none() {
+            if nvr > 0 && value_is_null {
                 return null_argument(instance, function, "value");
             }
             match vrs.first() {
@@ -347,6 +346,16 @@ pub unsafe extern "C" fn fmi2GetString(
             }
         })
     }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    unsafe { no_string_variables(c, Function::GetString, vr, nvr, value.is_null()) }
 }
 
 #[unsafe(no_mangle)]
@@ -386,22 +395,7 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    let function = Function::SetString;
-    unsafe {
-        call(c, function, |instance| {
-            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-            if array(value, nvr).is_none() {
-                return null_argument(instance, function, "value");
-            }
-            match vrs.first() {
-                None => fmi2OK,
-                Some(vr) => instance.error(
-                    function,
-                    &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
-                ),
-            }
-        })
-    }
+    unsafe { no_string_variables(c, Function::SetString, vr, nvr, value.is_null()) }
 }
 
 // ---------------------------------------------------------------------------
