@@ -25,7 +25,7 @@ use flexjoint_fmu::fmi2::state::InstanceState;
 use flexjoint_fmu::fmi2::types::*;
 use flexjoint_fmu::fmi2::{Causality, Initial, ModelSpec, Type, Variability, Variable};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_void};
 use std::ptr;
@@ -38,6 +38,10 @@ use InstanceState as S;
 
 const SLOTS: usize = 3;
 const DEFAULT_CASES: u32 = 2000;
+/// The bounded run in `cargo test` uses a fixed seed, so that CI always
+/// tries the same sequences; a run with PROPTEST_CASES set draws fresh ones
+/// (or those of PROPTEST_RNG_SEED, to replay a failure).
+const DEFAULT_SEED: u64 = 0x464a_4d5f_7365_6564;
 const MAX_CALLS: usize = 400;
 
 // ---------------------------------------------------------------------------
@@ -966,8 +970,15 @@ fn run_sequence(ops: &[Op]) {
 
 #[test]
 fn random_call_sequences_match_the_reference_model() {
-    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(DEFAULT_CASES);
-    let config = Config { cases, failure_persistence: None, ..Config::default() };
+    let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
+    let seed: Option<u64> = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok());
+    let rng_seed = match (seed, cases) {
+        (Some(seed), _) => RngSeed::Fixed(seed),
+        (None, Some(_)) => RngSeed::Random,
+        (None, None) => RngSeed::Fixed(DEFAULT_SEED),
+    };
+    let config =
+        Config { cases: cases.unwrap_or(DEFAULT_CASES), rng_seed, failure_persistence: None, ..Config::default() };
     // Warm up what is allocated once per process (by std, and the library's
     // table of GUIDs on the first fmi2Instantiate) outside the leak check.
     {
