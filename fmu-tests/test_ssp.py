@@ -1,7 +1,7 @@
 """The SSP files of the closed loop (dist/ClosedLoop_<controller>_<case>.ssp,
 written by package-fmus): valid SSP 1.0, the FMUs of dist/ inside, every
 connector and connection a variable of those FMUs with the right causality,
-and parameter sets that are the paper's cases of study/cases.py."""
+and parameter sets that are the paper's cases."""
 from __future__ import annotations
 
 import sys
@@ -87,17 +87,30 @@ def test_connectors_and_connections_are_variables_of_the_fmus(ssp):
     assert controller_inputs == set(STATE + REFERENCE)
 
 
+# The paper's two cases (section 4), stated here independently of
+# src/models/closed_loop.rs, which the SSP files and study/cases.py come from.
+PAPER_CASES = {
+    "regulation": {"stop_time": 10.0, "x0": (0.3, 0.5, 0.3, 0.5), "reference": {"shape": 0, "value": 0.0}},
+    "tracking": {"stop_time": 20.0, "x0": (0.0, 0.0, 0.0, 0.0), "reference": {"shape": 1, "amplitude": 1.0, "omega": 0.5}},
+}
+
+
+def test_the_cases_are_the_papers():
+    assert set(CASES) == set(PAPER_CASES)
+    assert COMMUNICATION_STEP == 1e-3
+
+
 def test_the_parameter_set_and_the_experiment_are_the_papers_case(ssp):
     _, case_name, path = ssp
-    case, ssp_case = CASES[case_name], hosts.read_ssp(path)
+    case, ssp_case = PAPER_CASES[case_name], hosts.read_ssp(path)
     assert ssp_case.parameter_set == case_name
-    assert (ssp_case.start_time, ssp_case.stop_time, ssp_case.step) == (0.0, case.stop_time, COMMUNICATION_STEP)
+    assert (ssp_case.start_time, ssp_case.stop_time, ssp_case.step) == (0.0, case["stop_time"], 1e-3)
     values = {(p.component, p.name): p.value for p in ssp_case.parameters}
-    assert {name: values[("plant", name)] for name in STATE} == dict(zip(STATE, case.x0))
+    assert {name: values[("plant", name)] for name in STATE} == dict(zip(STATE, case["x0"]))
     reference = {name: value for (component, name), value in values.items() if component == "reference"}
     # The SSP may spell out defaults (phase, offset) that the case leaves out.
-    assert {name: reference[name] for name in case.reference} == case.reference
+    assert {name: reference[name] for name in case["reference"]} == case["reference"]
     description = read_model_description(str(DIST / "Reference.fmu"))
     defaults = {v.name: float(v.start) for v in description.modelVariables if v.start is not None}
-    assert all(reference[name] == defaults[name] for name in reference.keys() - case.reference.keys())
+    assert all(reference[name] == defaults[name] for name in reference.keys() - case["reference"].keys())
     assert not any(component == "controller" for component, _ in values), "the controllers keep the paper's defaults"

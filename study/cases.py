@@ -1,12 +1,15 @@
 """The controllers and the two test cases of the paper's section 4, as
-co-simulation scenarios for `study.closed_loop.run`."""
+co-simulation scenarios for `study.closed_loop.run`.
+
+The cases (initial state, reference, stop time, communication step) are
+declared once, in `src/models/closed_loop.rs`; `scripts/build-fmus` writes
+them into the closed-loop SSP files, and they are read back from there."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from study.closed_loop import Scenario
-
-COMMUNICATION_STEP = 1e-3  # [s]
+from study import hosts
+from study.closed_loop import DIST, STATE, Scenario
 
 
 @dataclass(frozen=True)
@@ -33,14 +36,31 @@ CONTROLLERS = {
     ),
 }
 
-CASES = {
-    # Case 1: from a non-zero state to the origin.
-    "regulation": Case(stop_time=10.0, x0=(0.3, 0.5, 0.3, 0.5), reference={"shape": 0, "value": 0.0}),
-    # Case 2: q1 follows sin(0.5 t), starting at rest.
-    "tracking": Case(
-        stop_time=20.0, x0=(0.0, 0.0, 0.0, 0.0), reference={"shape": 1, "amplitude": 1.0, "omega": 0.5}
-    ),
-}
+
+def _cases_from_the_ssp_files() -> tuple[dict[str, Case], float]:
+    """Every case of the synergetic controller's SSP files (both controllers
+    get the same cases), and the communication step they share."""
+    paths = sorted(DIST.glob(f"ClosedLoop_{hosts.SSP_LABELS['SynergeticController']}_*.ssp"))
+    if not paths:
+        raise FileNotFoundError(f"no closed-loop SSP files in {DIST}: run scripts/build-fmus")
+    cases, steps = {}, set()
+    for path in paths:
+        ssp = hosts.read_ssp(path)
+        plant = {p.name: p.value for p in ssp.parameters if p.component == "plant"}
+        reference = {
+            p.name: int(p.value) if p.kind == "Integer" else p.value for p in ssp.parameters if p.component == "reference"
+        }
+        cases[ssp.parameter_set] = Case(
+            stop_time=ssp.stop_time, x0=tuple(plant[name] for name in STATE), reference=reference
+        )
+        steps.add(ssp.step)
+    (step,) = steps
+    return cases, step
+
+
+# Case "regulation": from a non-zero state to the origin; case "tracking":
+# q1 follows sin(0.5 t), starting at rest.
+CASES, COMMUNICATION_STEP = _cases_from_the_ssp_files()
 
 
 def scenario(case: Case, controller: Controller, **extra_parameters) -> Scenario:
