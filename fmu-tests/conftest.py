@@ -1,4 +1,6 @@
-"""Shared fixtures for the tests that drive the built FMUs through fmpy.
+"""The one helper layer of the tests that drive the built FMUs through fmpy:
+pytest fixtures, and the plain functions and classes behind them, which
+child processes and `python test_fmu_state.py` import as `conftest` too.
 
 Everything here works on the real `.fmu` files in `dist/` (built by
 `scripts/build-fmus`); nothing is mocked. Value references are always looked
@@ -15,8 +17,12 @@ the instances apart by the `componentEnvironment` pointer it gave each one.
 
 from __future__ import annotations
 
+import atexit
 import itertools
+import re
 import shutil
+import sys
+import tempfile
 from ctypes import byref
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,12 +43,24 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+if str(REPO_ROOT) not in sys.path:  # the tests import `study`, a package at the repository root
+    sys.path.insert(0, str(REPO_ROOT))
 DIST = REPO_ROOT / "dist"
 HEADER = DIST / "include" / "flexjoint_fmu.h"
 PLANT_FMU = DIST / "FlexibleJoint.fmu"
 BUILD_HINT = "run scripts/build-fmus"
 # The standard's headers as shipped with fmpy (fmi2Functions.h and friends).
 FMI_C_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
+
+# The models the project builds (dist/<model>.fmu), and the outputs the tests
+# compare for each, in this order.
+MODELS = ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference")
+OUTPUTS = {
+    "FlexibleJoint": ("q1", "dq1", "q2", "dq2"),
+    "SynergeticController": ("tau", "tau_cmd", "psi3", "psi2", "s1"),
+    "SlidingModeController": ("tau", "tau_cmd", "sigma"),
+    "Reference": ("xd", "dxd", "d2xd", "d3xd", "d4xd"),
+}
 
 STATUS_NAMES = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
 
@@ -51,8 +69,19 @@ def status_name(status: int) -> str:
     return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"status {status}"
 
 
+def fmu_file(model: str) -> Path:
+    return DIST / f"{model}.fmu"
+
+
 def dist_fmu_paths() -> list[Path]:
     return sorted(DIST.glob("*.fmu"))
+
+
+def built(path: Path) -> Path:
+    """`path`, which the build writes; fails (not skips) when it is missing."""
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: {BUILD_HINT}", pytrace=False)
+    return path
 
 
 # ---------------------------------------------------------------------------
@@ -151,22 +180,36 @@ class ExtractedFMU:
         raise KeyError(f"{self.path.name} has no variable {name!r}")
 
 
+_EXTRACTED: dict[Path, ExtractedFMU] = {}
+_EXTRACT_ROOT: Path | None = None
+
+
+def _extract_root() -> Path:
+    """This process's folder of extracted FMUs: made on first use, removed at exit."""
+    global _EXTRACT_ROOT
+    if _EXTRACT_ROOT is None:
+        _EXTRACT_ROOT = Path(tempfile.mkdtemp(prefix="fmu-tests-"))
+        atexit.register(shutil.rmtree, _EXTRACT_ROOT, ignore_errors=True)
+    return _EXTRACT_ROOT
+
+
+def extracted(fmu: str | Path) -> ExtractedFMU:
+    """A model name ("FlexibleJoint": dist/FlexibleJoint.fmu) or the path of
+    an .fmu, extracted once per process, with its model description; fails
+    (not skips) when the file was not built."""
+    path = Path(fmu) if isinstance(fmu, Path) or str(fmu).endswith(".fmu") else fmu_file(fmu)
+    path = built(path.resolve())
+    if path not in _EXTRACTED:
+        directory = Path(tempfile.mkdtemp(prefix=f"{path.stem}-", dir=_extract_root()))
+        fmpy.extract(str(path), unzipdir=str(directory))
+        _EXTRACTED[path] = ExtractedFMU(path, directory, read_model_description(str(path)))
+    return _EXTRACTED[path]
+
+
 @pytest.fixture(scope="session")
-def extract_fmu(tmp_path_factory) -> Callable[[Path], ExtractedFMU]:
-    """Extracts an FMU once per session and reads its model description."""
-    cache: dict[Path, ExtractedFMU] = {}
-
-    def extract(path: Path) -> ExtractedFMU:
-        path = Path(path).resolve()
-        if path not in cache:
-            if not path.is_file():
-                pytest.fail(f"{path} does not exist: {BUILD_HINT}", pytrace=False)
-            directory = tmp_path_factory.mktemp(path.stem)
-            fmpy.extract(str(path), unzipdir=str(directory))
-            cache[path] = ExtractedFMU(path, directory, read_model_description(str(path)))
-        return cache[path]
-
-    return extract
+def extract_fmu() -> Callable[[str | Path], ExtractedFMU]:
+    """`extracted`: an FMU (path or model name) extracted once, with its model description."""
+    return extracted
 
 
 @pytest.fixture(scope="session")
@@ -177,9 +220,7 @@ def repo_root() -> Path:
 @pytest.fixture(scope="session")
 def plant_path() -> Path:
     """dist/FlexibleJoint.fmu; fails (not skips) when it was not built."""
-    if not PLANT_FMU.is_file():
-        pytest.fail(f"{PLANT_FMU} does not exist: {BUILD_HINT}", pytrace=False)
-    return PLANT_FMU
+    return built(PLANT_FMU)
 
 
 @pytest.fixture(scope="session")
@@ -214,6 +255,11 @@ class Records(list):
         raise AssertionError(f"no log message with {wanted}; got:\n  {shown}")
 
 
+def names_as_word(message: str, name: str) -> bool:
+    """The message names `name` as a word (K, not the K in "OK")."""
+    return re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", message) is not None
+
+
 def _text(raw: bytes | None) -> str:
     # surrogateescape keeps any byte, so "arrived intact" can be checked exactly.
     return "" if raw is None else raw.decode("utf-8", errors="surrogateescape")
@@ -241,16 +287,18 @@ _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(fmpy.free)
 
 
-def recording_callbacks() -> tuple[fmi2CallbackFunctions, list[LogRecord]]:
+def recording_callbacks(memory_callbacks: bool = True) -> tuple[fmi2CallbackFunctions, list[LogRecord]]:
     """Callbacks whose logger appends (status, category, message, name) to the
-    returned list; the environment pointer routes messages to that list."""
+    returned list; the environment pointer routes messages to that list.
+    Without `memory_callbacks`, allocateMemory and freeMemory are NULL."""
     environment = next(_environment_ids)
     log: list[LogRecord] = []
     _LOG_SINKS[environment] = log
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = _LOGGER_THUNK
-    callbacks.allocateMemory = _ALLOCATE
-    callbacks.freeMemory = _FREE
+    if memory_callbacks:
+        callbacks.allocateMemory = _ALLOCATE
+        callbacks.freeMemory = _FREE
     callbacks.componentEnvironment = environment
     addLoggerProxy(byref(callbacks))  # replaces .logger by the formatting proxy
     return callbacks, log
@@ -261,13 +309,22 @@ def recording_callbacks() -> tuple[fmi2CallbackFunctions, list[LogRecord]]:
 
 
 class HostedSlave:
-    """An fmpy FMU2Slave on an extracted FMU, with a recording logger, the
-    host's communication time, and setters/getters by variable name."""
+    """An fmpy FMU2Slave on an extracted FMU (or a model name or .fmu path,
+    see `extracted`), with a recording logger, the host's communication time,
+    and setters/getters by variable name."""
 
-    def __init__(self, fmu: ExtractedFMU, instance_name: str | None = None, guid: str | None = None):
+    def __init__(
+        self,
+        fmu: ExtractedFMU | str | Path,
+        instance_name: str | None = None,
+        guid: str | None = None,
+        *,
+        memory_callbacks: bool = True,
+    ):
+        fmu = fmu if isinstance(fmu, ExtractedFMU) else extracted(fmu)
         self.extracted = fmu
         self.vr = fmu.value_references
-        self.callbacks, self.log = recording_callbacks()
+        self.callbacks, self.log = recording_callbacks(memory_callbacks)
         self.fmu = FMU2Slave(
             guid=fmu.guid if guid is None else guid,
             unzipDirectory=str(fmu.directory),
@@ -276,6 +333,10 @@ class HostedSlave:
         )
         self.time = 0.0
         self.freed = False
+
+    @property
+    def model(self) -> str:
+        return self.extracted.model_identifier
 
     # -- life cycle --------------------------------------------------------
     def instantiate(self, logging_on: bool = False) -> "HostedSlave":
@@ -347,11 +408,12 @@ class HostedSlave:
 
 @pytest.fixture
 def make_slave() -> Callable[..., HostedSlave]:
-    """Factory of HostedSlave objects, freed at the end of the test."""
+    """Factory of HostedSlave objects (not yet instantiated), freed at the end of the test."""
     created: list[HostedSlave] = []
 
-    def make(fmu: ExtractedFMU, instance_name: str | None = None, guid: str | None = None) -> HostedSlave:
-        slave = HostedSlave(fmu, instance_name=instance_name, guid=guid)
+    def make(fmu: ExtractedFMU | str | Path, instance_name: str | None = None, guid: str | None = None, *,
+             memory_callbacks: bool = True) -> HostedSlave:
+        slave = HostedSlave(fmu, instance_name=instance_name, guid=guid, memory_callbacks=memory_callbacks)
         created.append(slave)
         return slave
 
@@ -363,9 +425,7 @@ def make_slave() -> Callable[..., HostedSlave]:
 @pytest.fixture(scope="session")
 def header() -> Path:
     """dist/include/flexjoint_fmu.h, the cbindgen header of the exported API."""
-    if not HEADER.is_file():
-        pytest.fail(f"{HEADER} does not exist: {BUILD_HINT}", pytrace=False)
-    return HEADER
+    return built(HEADER)
 
 
 @pytest.fixture(scope="session")

@@ -1,26 +1,21 @@
-"""Helpers shared by the controller, reference and independent-model tests.
+"""Helpers shared by the controller and independent-model tests: the
+paper's experiments and the analysis of their time series.
 
 Closed-loop runs go through the project's own co-simulation master
 (`study.closed_loop.run`), so what is tested is the real `.fmu` files driven
 by fmpy. Everything here is analysis of the recorded time series (fits,
-analytic solutions, chatter indicators); nothing calls the Rust laws.
+analytic solutions, chatter indicators); nothing calls the Rust laws. The
+FMUs, the instances and their logs are conftest's.
 """
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 from scipy.linalg import expm
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-if str(REPO_ROOT) not in sys.path:  # `study` is a package at the repository root
-    sys.path.insert(0, str(REPO_ROOT))
+import conftest  # noqa: F401 (puts the repository root, where `study` is, on sys.path)
+from study.closed_loop import Scenario, run
 
-from study.closed_loop import Scenario, run  # noqa: E402
-
-DIST = REPO_ROOT / "dist"
 SYNERGETIC = "SynergeticController"
 SLIDING_MODE = "SlidingModeController"
 
@@ -33,10 +28,6 @@ NO_LIMIT = 1e6
 
 # Plant values of Table 1, as the FMUs declare them by default.
 PLANT = dict(m=1.0, l=1.0, g=9.81, I=1.0, J=1.0, k=50.0)
-
-
-def fmu_file(model: str) -> Path:
-    return DIST / f"{model}.fmu"
 
 
 _RUNS: dict[str, dict[str, np.ndarray]] = {}
@@ -144,16 +135,3 @@ def chatter_indicators(t: np.ndarray, tau: np.ndarray) -> tuple[float, float]:
     reversals = np.count_nonzero(np.sign(d[1:]) * np.sign(d[:-1]) < 0)
     duration = t[-1] - t[0]
     return reversals / duration, float(np.sqrt(np.mean(d**2)))
-
-
-# ---------------------------------------------------------------------------
-# Log records (any objects with .status and .message, e.g. conftest's)
-
-
-def expect_logged(records, *fragments: str, status: int | None = None):
-    """The first record that contains every fragment and has the status."""
-    for r in records:
-        if all(f in r.message for f in fragments) and status in (None, r.status):
-            return r
-    shown = "\n  ".join(f"[{r.status}] {r.message}" for r in records) or "(nothing logged)"
-    raise AssertionError(f"no log message with {fragments!r} (status {status}); got:\n  {shown}")

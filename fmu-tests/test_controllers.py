@@ -11,13 +11,13 @@ steady-state formula) never from recorded trajectories.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2Error
 from scipy.optimize import minimize_scalar
 
+from conftest import names_as_word
 from controller_helpers import (
     NO_LIMIT,
     PAPER_SINE,
@@ -31,8 +31,6 @@ from controller_helpers import (
     chatter_indicators,
     companion,
     decay_window,
-    expect_logged,
-    fmu_file,
     harmonic_fit,
     link_acceleration,
     linear_solution,
@@ -117,7 +115,7 @@ def test_paper_manifold_tracking_lags_with_the_predicted_error(figures, extract_
     # Variant A: e1' = K e1 - xd' (DERIVATION.md §1), so for xd = sin(w t)
     # the steady state is e1 = Re{E exp(j w t)}, E = -w / (j w - K), of
     # amplitude w / sqrt(w^2 + K^2) = 0.01613 rad with the default K.
-    assert float(extract_fmu(fmu_file(SYNERGETIC)).variable("K").start) == K_GAIN
+    assert float(extract_fmu(SYNERGETIC).variable("K").start) == K_GAIN
     r = cached_run(SYNERGETIC, 20.0, x0=PAPER_X0, reference=PAPER_SINE, controller_parameters={"exact_tracking": False})
     t, e = r["time"], tracking_error(r)
     last = t >= 10.0
@@ -262,10 +260,10 @@ def test_sampled_controller_holds_its_outputs_between_samples(controller, extrac
     # with Phi = 1 chatters at Ts = 5 ms; the hold semantics are the same.)
     Ts, period = 0.005, 5
     outputs = ["tau", "tau_cmd", "s1", "psi2", "psi3"] if controller == SYNERGETIC else ["tau", "tau_cmd", "sigma"]
-    plant = make_slave(extract_fmu(fmu_file("FlexibleJoint"))).instantiate()
-    reference = make_slave(extract_fmu(fmu_file("Reference"))).instantiate()
-    sampled = make_slave(extract_fmu(fmu_file(controller))).instantiate()
-    shadow = make_slave(extract_fmu(fmu_file(controller))).instantiate()
+    plant = make_slave(extract_fmu("FlexibleJoint")).instantiate()
+    reference = make_slave(extract_fmu("Reference")).instantiate()
+    sampled = make_slave(extract_fmu(controller)).instantiate()
+    shadow = make_slave(extract_fmu(controller)).instantiate()
     plant.initialize(**dict(zip(STATE, PAPER_X0)))
     reference.initialize()  # default: sin(0.5 t)
     sampled.initialize(Ts=Ts)
@@ -324,7 +322,7 @@ def test_model_mismatch_changes_the_loop_but_regulation_converges(controller, fi
 
 
 def _start(make_slave, extract_fmu, controller):
-    slave = make_slave(extract_fmu(fmu_file(controller))).instantiate()
+    slave = make_slave(extract_fmu(controller)).instantiate()
     slave.fmu.setupExperiment(startTime=0.0)
     slave.fmu.enterInitializationMode()
     return slave
@@ -332,11 +330,6 @@ def _start(make_slave, extract_fmu, controller):
 
 def _default(slave, name) -> float:
     return float(slave.extracted.variable(name).start)
-
-
-def _names(message: str, name: str) -> bool:
-    """The message names the parameter as a word (K, not the K in "OK")."""
-    return re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", message) is not None
 
 
 def _works(slave):
@@ -375,8 +368,8 @@ def test_out_of_range_parameter_is_refused_and_named(controller, name, value, ex
     default = _default(slave, name)
     # Per-variable ranges are checked when the value is set.
     records = slave.refused(lambda: slave.set(**{name: value}))
-    record = expect_logged(records, status=fmi2Error)
-    assert _names(record.message, name), f"message does not name {name}: {record.message}"
+    record = records.expect(status=fmi2Error)
+    assert names_as_word(record.message, name), f"message does not name {name}: {record.message}"
     assert slave.get1(name) == default, "a refused setReal changed the value"
     # Still usable: initialization with the untouched (good) value works.
     slave.fmu.exitInitializationMode()
@@ -384,7 +377,7 @@ def test_out_of_range_parameter_is_refused_and_named(controller, name, value, ex
     # After initialization the same value is refused again (Ts: because it
     # is fixed; the others by range) and the old value stays.
     records = slave.refused(lambda: slave.set(**{name: value}))
-    assert any(_names(r.message, name) for r in records), records
+    assert any(names_as_word(r.message, name) for r in records), records
     assert slave.get1(name) == default
     _works(slave)
 
@@ -395,8 +388,8 @@ def test_non_hurwitz_sliding_polynomial_is_refused_at_initialization(extract_fmu
     slave = _start(make_slave, extract_fmu, SLIDING_MODE)
     slave.set(alpha1=100.0, alpha2=1.0, alpha3=1.0)
     records = slave.refused(slave.fmu.exitInitializationMode)
-    record = expect_logged(records, "Hurwitz", status=fmi2Error)
-    assert _names(record.message, "alpha1"), record.message
+    record = records.expect("Hurwitz", status=fmi2Error)
+    assert names_as_word(record.message, "alpha1"), record.message
     # Still in initialization mode: fix it and leave.
     slave.set(alpha1=27.0, alpha2=27.0, alpha3=9.0)
     slave.fmu.exitInitializationMode()
@@ -405,7 +398,7 @@ def test_non_hurwitz_sliding_polynomial_is_refused_at_initialization(extract_fmu
     # The same cross-parameter check on a later change, which then has no
     # effect at all.
     records = slave.refused(lambda: slave.set(alpha1=100.0, alpha2=1.0, alpha3=1.0))
-    expect_logged(records, "Hurwitz", status=fmi2Error)
+    records.expect("Hurwitz", status=fmi2Error)
     assert slave.get("alpha1", "alpha2", "alpha3") == [27.0, 27.0, 9.0]
     assert slave.get1("tau") == tau_before
 
@@ -418,7 +411,7 @@ def test_non_hurwitz_sliding_polynomial_is_refused_at_initialization(extract_fmu
 def test_nan_input_is_refused_and_the_torque_keeps_the_last_good_inputs(controller, extract_fmu, make_slave):
     good = dict(zip(STATE, PAPER_X0), xd=0.2, dxd=0.1)
     # Instance a reads its torque before the bad call, instance b only after.
-    a, b = (make_slave(extract_fmu(fmu_file(controller))).instantiate() for _ in range(2))
+    a, b = (make_slave(extract_fmu(controller)).instantiate() for _ in range(2))
     for slave in (a, b):
         slave.initialize()
         slave.set(**good)
@@ -426,8 +419,8 @@ def test_nan_input_is_refused_and_the_torque_keeps_the_last_good_inputs(controll
     assert math.isfinite(tau_good) and tau_good != 0.0
     for slave in (a, b):
         records = slave.refused(lambda: slave.set(q1=float("nan")))
-        record = expect_logged(records, status=fmi2Error)
-        assert _names(record.message, "q1"), record.message
+        record = records.expect(status=fmi2Error)
+        assert names_as_word(record.message, "q1"), record.message
         assert slave.get1("tau") == tau_good, "tau is not the one of the last good inputs"
         assert slave.get1("q1") == good["q1"]
     # A refused call is refused as a whole: the finite value in it is not

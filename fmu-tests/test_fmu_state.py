@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmu_host import MODELS, Slave, extracted, make_slave, refused  # noqa: F401 (make_slave is a fixture)
+from conftest import MODELS, OUTPUTS, HostedSlave
 
 H = 1e-3
 SAVE_AT = 5000  # steps of H: t = 5 s
@@ -27,14 +27,8 @@ END_AT = 10000  # t = 10 s
 X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
 TS = 5e-3  # sample period of the sampled controllers
 
-# Outputs compared, and what drives each model's inputs (a function of time,
-# so that a held sample and a freshly computed one differ).
-OUTPUTS = {
-    "FlexibleJoint": ("q1", "dq1", "q2", "dq2"),
-    "SynergeticController": ("tau", "tau_cmd", "psi3", "psi2", "s1"),
-    "SlidingModeController": ("tau", "tau_cmd", "sigma"),
-    "Reference": ("xd", "dxd", "d2xd", "d3xd", "d4xd"),
-}
+# What drives each model's inputs (a function of time, so that a held sample
+# and a freshly computed one differ); the outputs compared are conftest's OUTPUTS.
 PARAMETERS = {
     "FlexibleJoint": X0,
     "SynergeticController": dict(Ts=TS),
@@ -53,7 +47,7 @@ def inputs(model: str, t: float) -> dict[str, float]:
                 d3xd=-0.5 * c, d4xd=0.5 * s)
 
 
-def run(slave: Slave, first: int, last: int) -> np.ndarray:
+def run(slave: HostedSlave, first: int, last: int) -> np.ndarray:
     """Steps k = first .. last-1 at t = k H, setting the inputs at t; returns
     the outputs after each step, shape (last - first, outputs)."""
     names = OUTPUTS[slave.model]
@@ -68,8 +62,8 @@ def run(slave: Slave, first: int, last: int) -> np.ndarray:
     return np.array(out)
 
 
-def started(make_slave, model: str) -> Slave:
-    slave = make_slave(model)
+def started(make_slave, model: str) -> HostedSlave:
+    slave = make_slave(model).instantiate()
     slave.initialize(**PARAMETERS[model])
     return slave
 
@@ -107,7 +101,7 @@ def test_deserialized_state_continues_identically_in_a_fresh_instance(make_slave
     slave.fmu.freeFMUstate(state)
     original = run(slave, SAVE_AT, END_AT)
 
-    fresh = make_slave(model, "fresh")  # only instantiated: no setup, no initialization
+    fresh = make_slave(model, "fresh").instantiate()  # only instantiated: no setup, no initialization
     restored = fresh.fmu.deSerializeFMUstate(serialized)
     fresh.fmu.setFMUstate(restored)
     fresh.fmu.freeFMUstate(restored)
@@ -127,7 +121,7 @@ def test_held_sample_survives_save_and_restore(make_slave, model):
     slave.fmu.freeFMUstate(state)
     original = run(slave, between, between + 1000)
 
-    fresh = make_slave(model, "fresh")
+    fresh = make_slave(model, "fresh").instantiate()
     fresh.fmu.setFMUstate(restored := fresh.fmu.deSerializeFMUstate(serialized))
     fresh.fmu.freeFMUstate(restored)
     fresh.set(**inputs(model, between * H))  # new inputs between samples change nothing
@@ -149,13 +143,13 @@ def test_reference_time_is_part_of_the_state(make_slave):
     run(slave, 0, SAVE_AT)
     serialized = slave.fmu.serializeFMUstate(state := slave.fmu.getFMUstate())
     slave.fmu.freeFMUstate(state)
-    fresh = make_slave("Reference", "fresh")
+    fresh = make_slave("Reference", "fresh").instantiate()
     fresh.fmu.setFMUstate(restored := fresh.fmu.deSerializeFMUstate(serialized))
     fresh.fmu.freeFMUstate(restored)
     # xd = amplitude sin(omega t) at t = 5 s, and the instance steps on from 5 s.
     assert fresh.get("xd")[0] == pytest.approx(0.7 * math.sin(2.0 * 5.0), abs=1e-12)
     assert fresh.get("xd") == slave.get("xd")
-    refused(fresh.fmu.doStep, 0.0, H)  # its time is 5 s, not 0
+    fresh.refused(fresh.fmu.doStep, 0.0, H)  # its time is 5 s, not 0
     fresh.fmu.doStep(SAVE_AT * H, H)
 
 
@@ -185,7 +179,7 @@ def test_serialized_state_continues_identically_in_another_process(make_slave, m
 
 def _main(argv: list[str]) -> None:
     role, model, path = argv[:3]
-    slave = Slave(model).instantiate()
+    slave = HostedSlave(model).instantiate()
     try:
         if role == "save":
             slave.initialize(**PARAMETERS[model])
@@ -283,12 +277,12 @@ def test_foreign_damaged_and_forged_bytes_are_refused_and_change_nothing(make_sl
 
     cases = bad_bytes(genuine, other_model)
     for what, (data, reason) in cases.items():
-        start = len(victim.log)
         # Into a new FMU state, and into the existing one (which must survive).
-        refused(victim.fmu.deSerializeFMUstate, data)
-        refused(victim.fmu.deSerializeFMUstate, data, state)
-        errors = victim.errors(start)
-        assert len(errors) == 2, f"{what}: {victim.log[start:]}"
+        logged = victim.refused(victim.fmu.deSerializeFMUstate, data) + victim.refused(
+            victim.fmu.deSerializeFMUstate, data, state
+        )
+        errors = [r for r in logged if r.category == "logStatusError"]
+        assert len(errors) == 2, f"{what}: {logged}"
         for record in errors:
             assert record.status == 3 and record.message.startswith("fmi2DeSerializeFMUstate: "), what
             assert reason in record.message, f"{what}: {record.message!r} does not say {reason!r}"
@@ -315,7 +309,7 @@ def test_the_test_patches_fields_where_the_format_says(twins):
     spans = fields(genuine)
     assert genuine[spans["magic"]] == b"FJMFMUST"
     assert genuine[spans["model"]] == b"FlexibleJoint"
-    assert genuine[spans["guid"]].decode() == extracted("FlexibleJoint").guid
+    assert genuine[spans["guid"]].decode() == victim.extracted.guid
     assert reseal(genuine[:-8]) == genuine
     restored = victim.fmu.deSerializeFMUstate(reseal(genuine[:-8]))
     victim.fmu.freeFMUstate(restored)

@@ -18,18 +18,12 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CoSimulation, fmi2False
 
-from fmu_host import MODELS, REPO_ROOT, Slave, extracted, make_slave, recording_callbacks  # noqa: F401 (fixture)
+from conftest import MODELS, OUTPUTS, REPO_ROOT, ExtractedFMU, HostedSlave, recording_callbacks
 
-OUTPUTS = {
-    "FlexibleJoint": ("q1", "dq1", "q2", "dq2"),
-    "SynergeticController": ("tau", "tau_cmd", "psi3", "psi2", "s1"),
-    "SlidingModeController": ("tau", "tau_cmd", "sigma"),
-    "Reference": ("xd", "dxd", "d2xd", "d3xd", "d4xd"),
-}
 X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
 
 
-def drive(slave: Slave, steps: int, h: float = 1e-3) -> np.ndarray:
+def drive(slave: HostedSlave, steps: int, h: float = 1e-3) -> np.ndarray:
     """`steps` steps with inputs that depend on time; outputs after each."""
     out = []
     for k in range(steps):
@@ -43,9 +37,9 @@ def drive(slave: Slave, steps: int, h: float = 1e-3) -> np.ndarray:
     return np.array(out)
 
 
-def raw_instantiate(slave: Slave, resource_location: bytes | None, callbacks=None, name: bytes = b"raw"):
+def raw_instantiate(slave: HostedSlave, resource_location: bytes | None, callbacks=None, name: bytes = b"raw"):
     """fmi2Instantiate called directly, with any resource location."""
-    files = slave.fmu_files
+    files = slave.extracted
     functions = slave.callbacks if callbacks is None else callbacks
     c = slave.fmu.fmi2Instantiate(name, fmi2CoSimulation, files.guid.encode(), resource_location,
                                   byref(functions), fmi2False, fmi2False)
@@ -58,12 +52,12 @@ def raw_instantiate(slave: Slave, resource_location: bytes | None, callbacks=Non
 
 @pytest.mark.parametrize("location", [None, b"file:///tmp/my%20fmus/Flexible%20Joint%25/resources",
                                       b"file://localhost/C:/Program%20Files/fmu/resources/", b"not a uri at all"])
-def test_any_resource_location_is_accepted_and_not_used(location):
-    reference = Slave("FlexibleJoint").instantiate().initialize(**X0)
+def test_any_resource_location_is_accepted_and_not_used(make_slave, location):
+    reference = make_slave("FlexibleJoint").instantiate().initialize(**X0)
     expected = drive(reference, 200)
     reference.free()
 
-    slave = Slave("FlexibleJoint")
+    slave = make_slave("FlexibleJoint")
     c = raw_instantiate(slave, location)
     assert c, slave.log
     slave.fmu.component = c
@@ -72,26 +66,22 @@ def test_any_resource_location_is_accepted_and_not_used(location):
     slave.free()
 
 
-def test_fmpy_extracted_into_a_folder_with_spaces_passes_an_escaped_uri(tmp_path):
+def test_fmpy_extracted_into_a_folder_with_spaces_passes_an_escaped_uri(plant, make_slave, tmp_path):
     folder = tmp_path / "my fmus" / "Flexible Joint %"
-    fmpy.extract(str(extracted("FlexibleJoint").path), unzipdir=str(folder))
+    fmpy.extract(str(plant.path), unzipdir=str(folder))
     uri = (folder / "resources").as_uri()
     assert "%20" in uri and "%25" in uri  # what fmpy passes as fmuResourceLocation
-    from fmpy.fmi2 import FMU2Slave
 
-    log = []
-    callbacks, keep = recording_callbacks(log)
-    fmu = FMU2Slave(guid=extracted("FlexibleJoint").guid, unzipDirectory=str(folder), modelIdentifier="FlexibleJoint",
-                    instanceName="spaces")
-    fmu.instantiate(callbacks=callbacks)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    # fmpy's FMU2Slave.instantiate passes (unzipDirectory / "resources").as_uri().
+    slave = make_slave(ExtractedFMU(plant.path, folder, plant.model_description), "spaces")
+    assert slave.fmu.unzipDirectory == str(folder)
+    slave.instantiate()
+    slave.initialize()
     for k in range(100):
-        fmu.doStep(k * 1e-3, 1e-3)
-    assert log == []
-    fmu.terminate()
-    fmu.freeInstance()
+        slave.fmu.doStep(k * 1e-3, 1e-3)
+    assert slave.log == []
+    slave.fmu.terminate()
+    slave.free()
 
 
 # ---------------------------------------------------------------------------
@@ -101,8 +91,9 @@ def test_fmpy_extracted_into_a_folder_with_spaces_passes_an_escaped_uri(tmp_path
 @pytest.mark.parametrize("model", MODELS)
 def test_null_memory_callbacks_are_accepted(make_slave, model):
     """canNotUseMemoryManagementFunctions="true": the FMUs never call them."""
-    normal = make_slave(model).initialize(**(X0 if model == "FlexibleJoint" else {}))
-    without = make_slave(model, allocate=False, free=False).initialize(**(X0 if model == "FlexibleJoint" else {}))
+    normal = make_slave(model).instantiate().initialize(**(X0 if model == "FlexibleJoint" else {}))
+    without = make_slave(model, memory_callbacks=False).instantiate()
+    without.initialize(**(X0 if model == "FlexibleJoint" else {}))
     assert not without.callbacks.allocateMemory and not without.callbacks.freeMemory
     assert np.array_equal(drive(normal, 300), drive(without, 300))
     state = without.fmu.getFMUstate()
@@ -110,20 +101,21 @@ def test_null_memory_callbacks_are_accepted(make_slave, model):
     without.fmu.freeFMUstate(state)
 
 
-def test_no_logger_or_no_callbacks_refuse_instantiation_without_crashing():
-    slave = Slave("FlexibleJoint")
+def test_no_logger_or_no_callbacks_refuse_instantiation_without_crashing(make_slave):
+    slave = make_slave("FlexibleJoint")
     nothing = fmi2CallbackFunctions()  # every callback NULL
     assert not raw_instantiate(slave, None, callbacks=nothing)
-    no_logger, _ = recording_callbacks([])
+    no_logger, _ = recording_callbacks()
     no_logger.logger = type(no_logger.logger)()  # NULL
+    assert not no_logger.logger and no_logger.allocateMemory and no_logger.freeMemory
     assert not raw_instantiate(slave, None, callbacks=no_logger)
-    files = slave.fmu_files
+    files = slave.extracted
     assert not slave.fmu.fmi2Instantiate(b"raw", fmi2CoSimulation, files.guid.encode(), None, None, fmi2False, fmi2False)
     # The process is alive and the library still instantiates.
     c = raw_instantiate(slave, None)
     assert c
     slave.fmu.fmi2FreeInstance(c)
-    slave.fmu.freeLibrary()
+    slave.free()  # no component of fmpy's: unloads the library only
 
 
 _PROXY_CHILD = r"""
@@ -133,7 +125,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.logging import addLoggerProxy
 sys.path.insert(0, sys.argv[1])
-from fmu_host import extracted
+from conftest import extracted
 files = extracted("FlexibleJoint")
 records = []
 def on_message(environment, name, status, category, message):
@@ -188,9 +180,9 @@ def test_time_counted_in_integer_nanoseconds_over_10000_steps(make_slave):
     accepted, the plant gives bit for bit the run of a host counting in
     floating point, and a controller sampling every 5 ms takes its 2000
     samples in 10 s."""
-    float_host = make_slave("FlexibleJoint").initialize(**X0)
-    ns_host = make_slave("FlexibleJoint").initialize(**X0)
-    controller = make_slave("SynergeticController").initialize(Ts=0.005)
+    float_host = make_slave("FlexibleJoint").instantiate().initialize(**X0)
+    ns_host = make_slave("FlexibleJoint").instantiate().initialize(**X0)
+    controller = make_slave("SynergeticController").instantiate().initialize(Ts=0.005)
     h_ns = 1_000_000
     t_ns = 0
     held = []
@@ -215,7 +207,7 @@ def test_time_counted_in_integer_nanoseconds_over_10000_steps(make_slave):
 
 
 def test_irregular_nanosecond_steps_are_accepted(make_slave):
-    slave = make_slave("FlexibleJoint").initialize(**X0)
+    slave = make_slave("FlexibleJoint").instantiate().initialize(**X0)
     t_ns = 0
     for k in range(10_000):
         h_ns = 333_333 + (k % 7) * 1_001
@@ -230,11 +222,11 @@ def test_irregular_nanosecond_steps_are_accepted(make_slave):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_getters_one_value_reference_at_a_time_equal_one_call_for_all(make_slave, model):
-    slave = make_slave(model).initialize(**(X0 if model == "FlexibleJoint" else {}))
+    slave = make_slave(model).instantiate().initialize(**(X0 if model == "FlexibleJoint" else {}))
     drive(slave, 50)
     if model != "FlexibleJoint" and model != "Reference":
         slave.set(q1=0.25)  # outputs now stale: the first single read refreshes them once
-    variables = slave.fmu_files.model_description.modelVariables
+    variables = slave.extracted.model_description.modelVariables
     for kind, getter in (("Real", slave.fmu.getReal), ("Integer", slave.fmu.getInteger), ("Boolean", slave.fmu.getBoolean)):
         refs = [v.valueReference for v in variables if v.type == kind]
         if not refs:
@@ -257,23 +249,23 @@ OTHER_PARAMETERS = {
 
 @pytest.mark.parametrize("model", MODELS)
 def test_reset_then_a_run_with_other_parameters_equals_a_fresh_instance(make_slave, model):
-    used = make_slave(model).initialize(**(X0 if model == "FlexibleJoint" else {}))
+    used = make_slave(model).instantiate().initialize(**(X0 if model == "FlexibleJoint" else {}))
     drive(used, 500)
     used.fmu.terminate()
     used.fmu.reset()
     used.initialize(**OTHER_PARAMETERS[model])
-    fresh = make_slave(model).initialize(**OTHER_PARAMETERS[model])
+    fresh = make_slave(model).instantiate().initialize(**OTHER_PARAMETERS[model])
     assert np.array_equal(drive(used, 1000), drive(fresh, 1000))
 
 
 @pytest.mark.parametrize("model", MODELS)
 def test_terminate_and_free_without_a_step(make_slave, model):
-    slave = Slave(model).instantiate()
+    slave = make_slave(model).instantiate()
     slave.initialize()
     slave.fmu.terminate()
     values = slave.get(*OUTPUTS[model])  # still readable after terminate
     assert all(math.isfinite(v) for v in values)
     slave.free()
     # Without even an initialization.
-    bare = Slave(model).instantiate()
+    bare = make_slave(model).instantiate()
     bare.free()

@@ -7,19 +7,15 @@ from __future__ import annotations
 
 import io
 import re
-import sys
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import REPO_ROOT
-
-if str(REPO_ROOT) not in sys.path:  # `study` is a package at the repository root
-    sys.path.insert(0, str(REPO_ROOT))
-from study import host_agreement, hosts  # noqa: E402
-from study.host_agreement import HOSTS, Case  # noqa: E402
+from conftest import REPO_ROOT  # conftest also puts REPO_ROOT, where `study` is, on sys.path
+from study import host_agreement, hosts
+from study.host_agreement import HOSTS, Case
 
 HOSTED = [h for h in HOSTS if h.run is not None]
 FMI_SIM = next(h for h in HOSTS if h.name == "fmi-sim")

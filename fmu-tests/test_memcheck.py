@@ -8,7 +8,7 @@ import subprocess
 
 import pytest
 
-from fmu_host import REPO_ROOT
+from conftest import REPO_ROOT
 
 CYCLES = 300
 

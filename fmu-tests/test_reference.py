@@ -8,14 +8,13 @@ scheme; the sine against its textbook derivatives.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2Error
 from numpy.polynomial import Polynomial
 
-from controller_helpers import expect_logged, fmu_file
+from conftest import names_as_word
 
 OUTPUTS = ["xd", "dxd", "d2xd", "d3xd", "d4xd"]
 STEP = 1e-3
@@ -57,7 +56,7 @@ def expected(parameters: dict, t: np.ndarray) -> np.ndarray:
 
 
 def start_reference(make_slave, extract_fmu, parameters: dict):
-    slave = make_slave(extract_fmu(fmu_file("Reference"))).instantiate()
+    slave = make_slave(extract_fmu("Reference")).instantiate()
     slave.fmu.setupExperiment(startTime=0.0)
     slave.fmu.enterInitializationMode()
     slave.fmu.setInteger(slave.refs(["shape"]), [parameters["shape"]])
@@ -147,21 +146,17 @@ def test_point_to_point_is_continuous_at_both_ends(make_slave, extract_fmu, figu
     figures.record("Reference point-to-point: largest change across an end in 1e-6 s", worst, None)
 
 
-def _names(message: str, name: str) -> bool:
-    return re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", message) is not None
-
-
 def test_bad_parameters_are_refused_with_a_message(make_slave, extract_fmu):
-    slave = make_slave(extract_fmu(fmu_file("Reference"))).instantiate()
+    slave = make_slave(extract_fmu("Reference")).instantiate()
     slave.fmu.setupExperiment(startTime=0.0)
     slave.fmu.enterInitializationMode()
     shape_ref = slave.refs(["shape"])
     records = slave.refused(lambda: slave.fmu.setInteger(shape_ref, [3]))
-    assert _names(expect_logged(records, "3", status=fmi2Error).message, "shape")
+    assert names_as_word(records.expect("3", status=fmi2Error).message, "shape")
     records = slave.refused(lambda: slave.set(duration=0.0))
-    assert _names(expect_logged(records, "0", status=fmi2Error).message, "duration")
+    assert names_as_word(records.expect("0", status=fmi2Error).message, "duration")
     records = slave.refused(lambda: slave.set(amplitude=math.inf))
-    assert _names(expect_logged(records, status=fmi2Error).message, "amplitude")
+    assert names_as_word(records.expect(status=fmi2Error).message, "amplitude")
     # Nothing was applied; the instance is still usable: a valid move.
     assert slave.fmu.getInteger(shape_ref) == [1]
     assert slave.get1("duration") == 2.0
@@ -173,7 +168,7 @@ def test_bad_parameters_are_refused_with_a_message(make_slave, extract_fmu):
     # After initialization: duration is tunable but still range-checked,
     # shape is fixed.
     records = slave.refused(lambda: slave.set(duration=-1.0))
-    assert _names(expect_logged(records, status=fmi2Error).message, "duration")
+    assert names_as_word(records.expect(status=fmi2Error).message, "duration")
     records = slave.refused(lambda: slave.fmu.setInteger(shape_ref, [0]))
-    assert _names(expect_logged(records, status=fmi2Error).message, "shape")
+    assert names_as_word(records.expect(status=fmi2Error).message, "shape")
     assert slave.get1("duration") == 1.0 and slave.fmu.getInteger(shape_ref) == [2]

@@ -4,7 +4,6 @@ connector and connection a variable of those FMUs with the right causality,
 and parameter sets that are the paper's cases."""
 from __future__ import annotations
 
-import sys
 import zipfile
 from pathlib import Path
 
@@ -14,13 +13,10 @@ from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 from lxml import etree
 
-from conftest import DIST, REPO_ROOT
-
-if str(REPO_ROOT) not in sys.path:  # `study` is a package at the repository root
-    sys.path.insert(0, str(REPO_ROOT))
-from study import hosts  # noqa: E402
-from study.cases import CASES, COMMUNICATION_STEP  # noqa: E402
-from study.closed_loop import REFERENCE, STATE  # noqa: E402
+from conftest import DIST  # conftest also puts the repository root, where `study` is, on sys.path
+from study import hosts
+from study.cases import CASES, COMMUNICATION_STEP
+from study.closed_loop import REFERENCE, STATE
 
 # fmpy ships the SSP 1.0 schemas it validates with.
 SSD_SCHEMA = Path(fmpy.ssp.__file__).parent / "schema" / "SystemStructureDescription.xsd"
