@@ -116,19 +116,6 @@ fn plant_name(h: f64, max_step: f64) -> String {
     format!("capi.plant.step h={h} max_step={max_step}")
 }
 
-/// A plant instance at X0 with `max_step`, initialized, torques zero.
-fn plant(fmi: &'static Fmi, max_step: f64) -> Slave {
-    let plant = Slave::instantiate(fmi, spec("FlexibleJoint"), c"plant");
-    plant.setup_experiment(0.0);
-    for (name, value) in STATE.iter().zip(X0) {
-        plant.set(name, value);
-    }
-    plant.set("max_step", max_step);
-    plant.enter_initialization_mode();
-    plant.exit_initialization_mode();
-    plant
-}
-
 fn main() {
     let args = args();
     let started = Instant::now();

@@ -279,14 +279,7 @@ fn main() {
             evaluations.get()
         };
         for (h, max_step) in ACCURACY_CONFIGS {
-            let plant = Slave::instantiate(fmi, spec("FlexibleJoint"), c"plant");
-            plant.setup_experiment(0.0);
-            for (name, value) in STATE.iter().zip(X0) {
-                plant.set(name, value);
-            }
-            plant.set("max_step", max_step);
-            plant.enter_initialization_mode();
-            plant.exit_initialization_mode();
+            let plant = plant(fmi, max_step);
             let mut t = 0.0;
             let counts = Counts::of(|| {
                 for _ in 0..reps {

@@ -374,6 +374,19 @@ impl Scenario {
     }
 }
 
+/// A plant instance at X0 with `max_step`, initialized, torques zero.
+pub fn plant(fmi: &'static Fmi, max_step: f64) -> Slave {
+    let plant = Slave::instantiate(fmi, spec("FlexibleJoint"), c"plant");
+    plant.setup_experiment(0.0);
+    for (name, value) in STATE.iter().zip(X0) {
+        plant.set(name, value);
+    }
+    plant.set("max_step", max_step);
+    plant.enter_initialization_mode();
+    plant.exit_initialization_mode();
+    plant
+}
+
 /// (h, max_step) of the accuracy-per-cost table: the plant's communication
 /// step and its largest RK4 sub-step.
 pub const ACCURACY_CONFIGS: [(f64, f64); 11] = [
