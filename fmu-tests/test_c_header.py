@@ -7,49 +7,15 @@ import ctypes
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import pytest
 
-# FMI 2.0.4, section 2.1 (common) and 4.2 (co-simulation): all 34.
-FMI2_COMMON = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
+# The standard's list of functions, shared with tests/misuse_matrix.rs.
+FUNCTIONS_FILE = Path(__file__).resolve().parent.parent / "tests" / "fmi2_functions.txt"
+FMI2_FUNCTIONS = [
+    line.strip() for line in FUNCTIONS_FILE.read_text().splitlines() if line.strip() and not line.startswith("#")
 ]
-FMI2_CO_SIMULATION = [
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-]
-FMI2_FUNCTIONS = FMI2_COMMON + FMI2_CO_SIMULATION
 
 
 def test_the_list_is_the_standards():

@@ -39,43 +39,17 @@ const DOC: &str = "docs/MISUSE_MATRIX.md";
 const BEGIN: &str = "<!-- BEGIN MATRIX: generated from tests/misuse_matrix.tsv; MISUSE_MATRIX_REFRESH=1 cargo test --test misuse_matrix rewrites it -->";
 const END: &str = "<!-- END MATRIX -->";
 
-/// The 34 functions of the FMI 2.0 common and co-simulation API.
-const EXPORTED: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+/// The 34 functions of the FMI 2.0 common and co-simulation API, as the
+/// standard lists them (shared with fmu-tests/test_c_header.py).
+fn exported() -> Vec<&'static str> {
+    let names: Vec<&str> = include_str!("fmi2_functions.txt")
+        .lines()
+        .map(str::trim)
+        .filter(|line| !line.is_empty() && !line.starts_with('#'))
+        .collect();
+    assert_eq!(names.len(), 34, "tests/fmi2_functions.txt must list the 34 functions");
+    names
+}
 
 /// The states a host can bring an instance into (see the doc for error and
 /// fatal), plus "none": calls without an instance.
@@ -133,7 +107,7 @@ fn read_rows() -> Vec<Row> {
             expected: fields[5].into(),
             after: fields[6].into(),
         };
-        assert!(EXPORTED.contains(&row.function.as_str()), "{DATA}:{}: unknown function {}", row.line, row.function);
+        assert!(exported().contains(&row.function.as_str()), "{DATA}:{}: unknown function {}", row.line, row.function);
         assert!(STATES.contains(&row.state.as_str()), "{DATA}:{}: unknown state {}", row.line, row.state);
         assert!(CLASSES.contains(&row.class.as_str()), "{DATA}:{}: unknown class {}", row.line, row.class);
         rows.push(row);
@@ -198,7 +172,7 @@ fn state_by_name(name: &str) -> Option<InstanceState> {
 #[test]
 fn the_data_covers_every_function_in_every_reachable_state() {
     let rows = read_rows();
-    for function in EXPORTED {
+    for function in exported() {
         assert!(rows.iter().any(|r| r.function == function), "{function} has no row");
     }
     // Every instance function in every reachable state, and without one.
