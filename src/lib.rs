@@ -14,6 +14,7 @@
 pub mod control;
 pub mod fmi2;
 pub mod models;
+pub mod numbers;
 pub mod physics;
 pub mod ssp;
 

@@ -5,6 +5,8 @@
 //! `DERIVATION.md` §1 and §2. `tracking` computes the tracking errors both
 //! laws share.
 
+use crate::numbers::Compact;
+
 pub mod reference;
 pub mod sampling;
 pub mod sliding_mode;
@@ -38,11 +40,11 @@ fn require(name: &str, value: f64, in_range: bool, range: &str) -> Result<(), St
     if in_range && value.is_finite() {
         Ok(())
     } else {
-        Err(format!("parameter {name} = {value} is invalid: it must be finite and {range}"))
+        Err(format!("parameter {name} = {} is invalid: it must be finite and {range}", Compact(value)))
     }
 }
 
 /// Refuses a non-finite `value` of a parameter that may take any real value.
 fn require_finite(name: &str, value: f64) -> Result<(), String> {
-    if value.is_finite() { Ok(()) } else { Err(format!("parameter {name} = {value} is invalid: it must be finite")) }
+    if value.is_finite() { Ok(()) } else { Err(format!("parameter {name} = {} is invalid: it must be finite", Compact(value))) }
 }

@@ -237,10 +237,10 @@ mod tests {
             |duration: f64, start_time: f64| Trajectory::PointToPoint { start: 0.0, end: 1.0, start_time, duration };
         assert_eq!(message(p2p(0.0, 0.0)), "parameter duration = 0 is invalid: it must be finite and > 0");
         assert!(message(p2p(-1.0, 0.0)).contains("duration = -1"));
-        assert!(message(p2p(f64::INFINITY, 0.0)).contains("duration = inf"));
+        assert!(message(p2p(f64::INFINITY, 0.0)).contains("duration = INF"));
         assert_eq!(message(p2p(1.0, f64::NAN)), "parameter start_time = NaN is invalid: it must be finite");
         let bad_end = Trajectory::PointToPoint { start: 0.0, end: f64::NEG_INFINITY, start_time: 0.0, duration: 1.0 };
-        assert!(message(bad_end).starts_with("parameter end = -inf"));
+        assert!(message(bad_end).starts_with("parameter end = -INF"));
         let bad_start = Trajectory::PointToPoint { start: f64::NAN, end: 0.0, start_time: 0.0, duration: 1.0 };
         assert!(message(bad_start).starts_with("parameter start = NaN"));
         assert!(message(Trajectory::Constant { value: f64::NAN }).starts_with("parameter value = NaN"));
@@ -251,7 +251,7 @@ mod tests {
             offset,
         };
         assert!(message(sine(f64::NAN, 1.0, 0.0, 0.0)).starts_with("parameter amplitude = NaN"));
-        assert!(message(sine(1.0, f64::INFINITY, 0.0, 0.0)).starts_with("parameter omega = inf"));
+        assert!(message(sine(1.0, f64::INFINITY, 0.0, 0.0)).starts_with("parameter omega = INF"));
         assert!(message(sine(1.0, 1.0, f64::NAN, 0.0)).starts_with("parameter phase = NaN"));
         assert!(message(sine(1.0, 1.0, 0.0, f64::NAN)).starts_with("parameter offset = NaN"));
     }

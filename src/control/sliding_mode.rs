@@ -7,6 +7,7 @@
 
 use super::reference::ReferenceSample;
 use super::tracking::TrackingErrors;
+use crate::numbers::Compact;
 use super::{require, require_finite, saturate};
 use crate::physics::{FlexibleJointParams, State};
 
@@ -103,9 +104,12 @@ impl SlidingModeController {
         // Routh-Hurwitz for a monic cubic; alpha2 > 0 then follows.
         if !(alpha1 > 0.0 && alpha3 > 0.0 && alpha3 * alpha2 > alpha1) {
             return Err(format!(
-                "parameters alpha1 = {alpha1}, alpha2 = {alpha2}, alpha3 = {alpha3} are invalid: \
+                "parameters alpha1 = {}, alpha2 = {}, alpha3 = {} are invalid: \
                  the sliding polynomial s^3 + alpha3 s^2 + alpha2 s + alpha1 must be Hurwitz, \
-                 i.e. alpha1 > 0, alpha3 > 0 and alpha3*alpha2 > alpha1"
+                 i.e. alpha1 > 0, alpha3 > 0 and alpha3*alpha2 > alpha1",
+                Compact(alpha1),
+                Compact(alpha2),
+                Compact(alpha3)
             ));
         }
         require("Gamma", gamma, gamma > 0.0, "> 0")?;
@@ -218,7 +222,7 @@ mod tests {
             assert!(message.contains("must be Hurwitz") && message.contains(&format!("alpha3 = {a3}")), "{message}");
         }
         assert!(with(f64::NAN, 27.0, 9.0).validate().unwrap_err().starts_with("parameter alpha1 = NaN"));
-        assert!(with(27.0, f64::INFINITY, 9.0).validate().unwrap_err().starts_with("parameter alpha2 = inf"));
+        assert!(with(27.0, f64::INFINITY, 9.0).validate().unwrap_err().starts_with("parameter alpha2 = INF"));
         assert!(with(27.0, 27.0, f64::NAN).validate().unwrap_err().starts_with("parameter alpha3 = NaN"));
     }
 
@@ -253,7 +257,7 @@ mod tests {
             "parameter Phi = -1 is invalid: it must be finite and > 0"
         );
         assert!(
-            message(with_gains(SlidingModeGains { phi: f64::INFINITY, ..paper })).starts_with("parameter Phi = inf")
+            message(with_gains(SlidingModeGains { phi: f64::INFINITY, ..paper })).starts_with("parameter Phi = INF")
         );
         assert_eq!(
             message(SlidingModeController { tau_max: -10.0, ..good }),

@@ -394,7 +394,7 @@ mod tests {
             "parameter K = 0 is invalid: it must be finite and < 0"
         );
         assert!(message(with_gains(SynergeticGains { k: 2.5, ..paper })).contains("K = 2.5"));
-        assert!(message(with_gains(SynergeticGains { k: f64::NEG_INFINITY, ..paper })).contains("K = -inf"));
+        assert!(message(with_gains(SynergeticGains { k: f64::NEG_INFINITY, ..paper })).contains("K = -INF"));
         assert_eq!(
             message(with_gains(SynergeticGains { t1: 0.0, ..paper })),
             "parameter T1 = 0 is invalid: it must be finite and > 0"
@@ -405,7 +405,7 @@ mod tests {
             message(SynergeticController { tau_max: 0.0, ..good }),
             "parameter tau_max = 0 is invalid: it must be finite and > 0"
         );
-        assert!(message(SynergeticController { tau_max: f64::INFINITY, ..good }).contains("tau_max = inf"));
+        assert!(message(SynergeticController { tau_max: f64::INFINITY, ..good }).contains("tau_max = INF"));
         let with_model = |model| SynergeticController { model, ..good };
         let plant = FlexibleJointParams::PAPER;
         for (model, expected) in [

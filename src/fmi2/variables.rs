@@ -270,18 +270,10 @@ impl Variable {
     }
 }
 
-/// Shortest text that reads back as the same f64 (Rust's `Display` for f64
-/// is round-trip exact), as FMI's XML schema wants for xs:double.
+/// Shortest text that reads back as the same f64, as FMI's XML schema wants
+/// for xs:double (and compact in messages: see [`crate::numbers`]).
 pub fn format_number(value: f64) -> String {
-    if value.is_nan() {
-        "NaN".into()
-    } else if value.is_infinite() {
-        if value > 0.0 { "INF".into() } else { "-INF".into() }
-    } else if value != 0.0 && (value.abs() < 1e-4 || value.abs() >= 1e15) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
+    crate::numbers::compact(value)
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 //! (see `BENCHMARKS.md` and the order-of-convergence test).
 
 use super::plant::State;
+use crate::numbers::Compact;
 
 /// Why a step could not be taken. The caller's state is left untouched.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,11 +33,13 @@ pub const MAX_SUBSTEPS: u64 = 10_000_000;
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            StepError::InvalidStepSize(h) => write!(f, "step size {h} is not a positive finite number"),
+            StepError::InvalidStepSize(h) => write!(f, "step size {} is not a positive finite number", Compact(*h)),
             StepError::NonFiniteState => write!(f, "the state became non-finite during the step"),
             StepError::TooManySubsteps { h, max_step } => write!(
                 f,
-                "a step of {h} s with sub-steps of at most {max_step} s needs more than {MAX_SUBSTEPS} sub-steps; take shorter steps or a larger max_step"
+                "a step of {} s with sub-steps of at most {} s needs more than {MAX_SUBSTEPS} sub-steps; take shorter steps or a larger max_step",
+                Compact(*h),
+                Compact(*max_step)
             ),
         }
     }

@@ -12,6 +12,8 @@
 //! `+ m g l sin q1` restoring term. `tau_ext` is an external disturbance
 //! torque acting on the link (zero in the paper).
 
+use crate::numbers::Compact;
+
 /// State vector x = [q1, q1', q2, q2'] in rad and rad/s.
 pub type State = [f64; 4];
 /// Time derivative of [`State`].
@@ -95,7 +97,7 @@ impl FlexibleJointParams {
         ];
         for (name, value, ok, range) in checks {
             if !(ok && value.is_finite()) {
-                return Err(format!("parameter {name} = {value} is invalid: it must be finite and {range}"));
+                return Err(format!("parameter {name} = {} is invalid: it must be finite and {range}", Compact(value)));
             }
         }
         Ok(())
