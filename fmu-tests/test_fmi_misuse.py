@@ -533,9 +533,14 @@ def test_error_messages_can_be_switched_off(ready):
     ready.refused(ready.fmu.getReal, [9999]).expect("9999")
 
 
-def test_switching_everything_off_silences_errors(ready):
+def test_a_hosts_default_logging_off_still_explains_refusals(ready):
+    # fmi2SetDebugLogging(c, fmi2False, 0, NULL) is what hosts call by
+    # default: it silences the call trace, not the reasons for refusals.
+    ready.fmu.setDebugLogging(True, [])
     ready.fmu.setDebugLogging(False, [])
-    assert ready.refused(ready.fmu.getReal, [9999]) == []
+    ready.step(H)
+    assert not ready.messages("logCalls")
+    ready.refused(ready.fmu.setReal, [ready.vr["k"]], [-1.0]).expect("fmi2SetReal", "k = -1", status=fmi2Error)
 
 
 def test_call_trace_can_be_switched_on(ready):
