@@ -180,28 +180,34 @@ fn the_genuine_snapshot_of_every_reachable_state_is_accepted() {
 }
 
 #[test]
-fn a_controller_fed_absurd_inputs_computes_nan_and_its_state_still_restores() {
+fn a_controller_fed_absurd_inputs_outputs_no_nan_and_its_state_still_restores() {
     // Inputs accept any finite value; 1e308 makes the laws compute NaN and
-    // inf. GetFMUstate used to succeed and SetFMUstate of that same state to
-    // fail ("non-finite numbers").
+    // inf. Nothing non-finite may reach the host with fmi2OK: reading is
+    // refused, naming the inputs, and so is a step (discarded). The FMU state
+    // of such an instance still saves and restores (it once failed with
+    // "non-finite numbers").
     for model in ["SynergeticController", "SlidingModeController"] {
         let mut fmu = Fmu::new(model);
         fmu.initialize(0.0, &[]);
         assert_eq!(fmu.set_reals(&[("q1", 1e308), ("dq2", -1e308)]), fmi2OK);
-        let outputs = fmu.get_reals(&["tau", "tau_cmd"]);
-        assert!(outputs.iter().any(|v| !v.is_finite()), "{model}: {outputs:?}");
+        let tau = [fmu.vr("tau")];
+        let mut out = [0.0];
+        let start = fmu.log.len();
+        assert_eq!(unsafe { fmi2GetReal(fmu.c, tau.as_ptr(), 1, out.as_mut_ptr()) }, fmi2Error, "{model}");
+        let refusal = &fmu.log.since(start)[0].message;
+        assert!(refusal.contains("q1 = 1e308") && refusal.contains("dq2 = -1e308"), "{model}: {refusal}");
         let mut state = ptr::null_mut();
         unsafe {
             assert_eq!(fmi2GetFMUstate(fmu.c, &mut state), fmi2OK);
-            assert_eq!(fmu.step(1e-3), fmi2OK);
+            assert_eq!(fmu.step(1e-3), fmi2Discard, "{model}");
             assert_eq!(fmi2SetFMUstate(fmu.c, state), fmi2OK, "{model}: {:?}", fmu.log.all());
         }
-        fmu.time = 0.0;
         let bytes = fmu.snapshot().unwrap();
         let (status, _) = deserialize(&fmu, &bytes);
         assert_eq!(status, fmi2OK, "{model}: {:?}", fmu.log.all());
-        let restored = fmu.get_reals(&["tau", "tau_cmd"]);
-        assert_eq!(format!("{restored:?}"), format!("{outputs:?}"), "{model}");
+        // Sensible inputs make it usable again.
+        assert_eq!(fmu.set_reals(&[("q1", 0.1), ("dq2", 0.0)]), fmi2OK);
+        assert!(fmu.get_reals(&["tau", "tau_cmd"]).iter().all(|v| v.is_finite()), "{model}");
         assert_eq!(fmu.step(1e-3), fmi2OK);
     }
 }

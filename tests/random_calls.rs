@@ -257,9 +257,9 @@ fn consistent(model: &str, values: &[f64]) -> bool {
 }
 
 /// Values a setter tries on a variable: good ones that keep the plant's
-/// integration finite (so that a step's outcome is predictable), bad ones,
-/// and for the plant's inputs and states one that makes the step
-/// non-finite.
+/// integration and the laws finite (so that a step's outcome is
+/// predictable), bad ones, and for the plant's inputs and states one that
+/// makes the step non-finite.
 fn value_pool(model: &str, v: &Variable) -> Vec<f64> {
     let plant_state = model == "FlexibleJoint" && ["tau", "tau_ext", "q1", "dq1", "q2", "dq2"].contains(&v.name);
     match v.kind {
@@ -269,7 +269,11 @@ fn value_pool(model: &str, v: &Variable) -> Vec<f64> {
         Type::Real if v.name == "max_step" => vec![1e-3, 5e-4, 1e-300, 2.0, 0.0, f64::NAN],
         Type::Real if v.name == "Ts" => vec![0.0, 0.005, 1e-3, -1.0, f64::NAN],
         Type::Real if v.name == "alpha1" => vec![27.0, 1000.0, 0.5, -1.0, f64::NAN],
-        Type::Real if v.causality == Causality::Input => vec![0.5, -2.0, 10.0, 1e308, f64::NAN, f64::INFINITY],
+        // Controllers' inputs stay where the laws are finite: an input like
+        // 1e308 makes them overflow, which this reference model does not
+        // predict (the refusal that follows is tested on its own in
+        // tests/fmu_state.rs and fmu-tests/test_controllers.py).
+        Type::Real if v.causality == Causality::Input => vec![0.5, -2.0, 10.0, 1e3, f64::NAN, f64::INFINITY],
         Type::Real => {
             let s = v.start.unwrap_or(0.0);
             let (a, b) = if s == 0.0 { (0.5, -0.5) } else { (1.5 * s, 0.5 * s) };
@@ -509,7 +513,13 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let names = ["logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls", "logNoSuch"];
             let mut want = fmi2OK;
             let status = if category == 0 {
-                slot.filter = [on; 4];
+                // Unnamed: on switches all; off only the call trace (the
+                // status categories explain refusals and stay on).
+                if on {
+                    slot.filter = [true; 4];
+                } else {
+                    slot.filter[3] = false;
+                }
                 unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, 0, ptr::null()) }
             } else {
                 let index = category as usize - 1;

@@ -17,6 +17,7 @@
 use super::instance::{BooleanValue, HostValue, INSTANCE_MAGIC, Instance, IntegerValue, Logger, RealValue};
 use super::state::Function;
 use super::types::*;
+use super::variables::format_number;
 use super::xml;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -44,14 +45,37 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
 /// # Safety
 /// As for [`instance`].
 unsafe fn call(c: fmi2Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+    unsafe { call_with(c, function, |_| String::new(), body) }
+}
+
+/// [`call`] for a function with arguments: with logCalls on, the finished
+/// call is traced with `arguments(status)` (the arguments as text, and what
+/// a getter returned if it succeeded) and the status it returned.
+///
+/// # Safety
+/// As for [`instance`]; `arguments` may only read through pointers that the
+/// standard makes valid for the call.
+unsafe fn call_with(
+    c: fmi2Component,
+    function: Function,
+    arguments: impl FnOnce(fmi2Status) -> String,
+    body: impl FnOnce(&mut Instance) -> fmi2Status,
+) -> fmi2Status {
     // SAFETY: see `instance`; the host passes what we returned.
     let Some(instance) = (unsafe { instance(c) }) else {
         // No instance, hence no logger to explain it to.
         return fmi2Error;
     };
-    let outcome = catch_unwind(AssertUnwindSafe(|| match instance.admit(function) {
-        Ok(()) => body(&mut *instance),
-        Err(status) => status,
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let state = instance.state;
+        let status = match instance.admit(function) {
+            Ok(()) => body(&mut *instance),
+            Err(status) => status,
+        };
+        if instance.tracing() {
+            instance.trace_call(function, state, &arguments(status), status);
+        }
+        status
     }));
     match outcome {
         Ok(status) => status,
@@ -68,6 +92,28 @@ unsafe fn call(c: fmi2Component, function: Function, body: impl FnOnce(&mut Inst
             }
         }
     }
+}
+
+/// The first entries of a host's array as text for the call trace: `NULL`,
+/// or `[a, b, ...]` (at most 32 shown).
+///
+/// # Safety
+/// A non-NULL `data` must point to `n` valid elements.
+unsafe fn listed<T: Copy>(data: *const T, n: usize, show: impl Fn(T) -> String) -> String {
+    const SHOWN: usize = 32;
+    if data.is_null() {
+        return if n == 0 { "[]".into() } else { "NULL".into() };
+    }
+    let items = unsafe { std::slice::from_raw_parts(data, n.min(SHOWN)) };
+    let mut text: Vec<String> = items.iter().map(|&v| show(v)).collect();
+    if n > SHOWN {
+        text.push(format!("... ({} more)", n - SHOWN));
+    }
+    format!("[{}]", text.join(", "))
+}
+
+fn real_text(value: f64) -> String {
+    format_number(value)
 }
 
 /// The GUID of every registered model, in registry order. Computed once per
@@ -167,7 +213,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 known.join(", ")
             ));
         };
-        let instance = Box::new(Instance::new(spec, guid, c_name, logger, loggingOn != fmi2False));
+        let instance = Box::new(Instance::new(spec, guid.clone(), c_name, logger, loggingOn != fmi2False));
+        if instance.tracing() {
+            instance.log(
+                fmi2OK,
+                super::logging::LogCategory::Calls,
+                &format!(
+                    "fmi2Instantiate(instanceName = \"{name}\", fmuType = {fmuType}, fmuGUID = \"{guid}\", \
+                     loggingOn = {loggingOn}) -> instance of {}",
+                    spec.name
+                ),
+            );
+        }
         Some(Box::into_raw(instance) as fmi2Component)
     });
     outcome.ok().flatten().unwrap_or(ptr::null_mut())
@@ -197,8 +254,16 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    let arguments = |_| {
+        let names = unsafe {
+            listed(categories, nCategories, |p: fmi2String| {
+                if p.is_null() { "NULL".into() } else { format!("\"{}\"", CStr::from_ptr(p).to_string_lossy()) }
+            })
+        };
+        format!("loggingOn = {loggingOn}, nCategories = {nCategories}, categories = {names}")
+    };
     unsafe {
-        call(c, Function::SetDebugLogging, |instance| {
+        call_with(c, Function::SetDebugLogging, arguments, |instance| {
             let Some(categories) = array(categories, nCategories) else {
                 return null_argument(instance, Function::SetDebugLogging, "categories");
             };
@@ -231,7 +296,15 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     // not used. A defined stop time is enforced by fmi2DoStep.
     let _ = (toleranceDefined, tolerance);
     let stop_time = (stopTimeDefined != fmi2False).then_some(stopTime);
-    unsafe { call(c, Function::SetupExperiment, |instance| instance.setup_experiment(startTime, stop_time)) }
+    let arguments = |_| {
+        format!(
+            "toleranceDefined = {toleranceDefined}, tolerance = {}, startTime = {}, stopTimeDefined = {stopTimeDefined}, stopTime = {}",
+            real_text(tolerance),
+            real_text(startTime),
+            real_text(stopTime)
+        )
+    };
+    unsafe { call_with(c, Function::SetupExperiment, arguments, |instance| instance.setup_experiment(startTime, stop_time)) }
 }
 
 #[unsafe(no_mangle)]
@@ -265,8 +338,16 @@ unsafe fn get<T: HostValue>(
     nvr: usize,
     value: *mut T::C,
 ) -> fmi2Status {
+    let arguments = |status| {
+        let vrs = unsafe { listed(vr, nvr, |v| v.to_string()) };
+        if status == fmi2OK {
+            format!("vr = {vrs}, nvr = {nvr}) returned (value = {}", unsafe { listed(value, nvr, T::text) })
+        } else {
+            format!("vr = {vrs}, nvr = {nvr}")
+        }
+    };
     unsafe {
-        call(c, function, |instance| {
+        call_with(c, function, arguments, |instance| {
             let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
             let Some(out) = array_mut(value, nvr) else { return null_argument(instance, function, "value") };
             instance.get::<T>(function, vrs, out)
@@ -282,8 +363,12 @@ unsafe fn set<T: HostValue>(
     nvr: usize,
     value: *const T::C,
 ) -> fmi2Status {
+    let arguments = |_| {
+        let (vrs, values) = unsafe { (listed(vr, nvr, |v| v.to_string()), listed(value, nvr, T::text)) };
+        format!("vr = {vrs}, nvr = {nvr}, value = {values}")
+    };
     unsafe {
-        call(c, function, |instance| {
+        call_with(c, function, arguments, |instance| {
             let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
             let Some(values) = array(value, nvr) else { return null_argument(instance, function, "value") };
             instance.set::<T>(function, vrs, values)
@@ -617,7 +702,18 @@ pub unsafe extern "C" fn fmi2DoStep(
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     let _ = noSetFMUStatePriorToCurrentPoint;
-    unsafe { call(c, Function::DoStep, |instance| instance.do_step(currentCommunicationPoint, communicationStepSize)) }
+    let arguments = |_| {
+        format!(
+            "currentCommunicationPoint = {}, communicationStepSize = {}, noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}",
+            real_text(currentCommunicationPoint),
+            real_text(communicationStepSize)
+        )
+    };
+    unsafe {
+        call_with(c, Function::DoStep, arguments, |instance| {
+            instance.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
 }
 
 /// Steps are synchronous, so no step is ever in progress to cancel; the
@@ -639,7 +735,7 @@ unsafe fn status_query<T>(
     answer: impl FnOnce(&Instance, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
     unsafe {
-        call(c, function, |instance| {
+        call_with(c, function, |_| format!("s = {kind}"), |instance| {
             if value.is_null() {
                 return null_argument(instance, function, "value");
             }

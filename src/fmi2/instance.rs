@@ -80,9 +80,16 @@ pub struct Instance {
     /// The stop time the host declared in fmi2SetupExperiment, if any.
     stop_time: Option<f64>,
     values: Values,
+    /// The values at the start of the current step, to put back if the step
+    /// is discarded (allocated once, so stepping allocates nothing).
+    values_before_step: Values,
     /// Outputs that depend on inputs or time must be recomputed before the
     /// next read.
     outputs_stale: bool,
+    /// A variable of the store that is not finite, as found when the
+    /// outputs were last brought up to date: while there is one, nothing is
+    /// read and no step is taken.
+    non_finite: Option<fmi2ValueReference>,
     model: Box<dyn Model>,
     /// The FMU states this instance handed out and the host has not freed;
     /// those left are freed with the instance. Boxed: the address of each
@@ -104,6 +111,8 @@ pub trait HostValue {
     const KIND: Type;
     fn to_store(value: Self::C) -> f64;
     fn from_store(value: f64) -> Self::C;
+    /// The value as text, for the call trace.
+    fn text(value: Self::C) -> String;
 }
 
 pub struct RealValue;
@@ -119,6 +128,9 @@ impl HostValue for RealValue {
     fn from_store(value: f64) -> f64 {
         value
     }
+    fn text(value: f64) -> String {
+        format_number(value)
+    }
 }
 
 impl HostValue for IntegerValue {
@@ -129,6 +141,9 @@ impl HostValue for IntegerValue {
     }
     fn from_store(value: f64) -> fmi2Integer {
         value as fmi2Integer
+    }
+    fn text(value: fmi2Integer) -> String {
+        value.to_string()
     }
 }
 
@@ -141,6 +156,9 @@ impl HostValue for BooleanValue {
     }
     fn from_store(value: f64) -> fmi2Boolean {
         if value != 0.0 { fmi2True } else { fmi2False }
+    }
+    fn text(value: fmi2Boolean) -> String {
+        value.to_string()
     }
 }
 
@@ -158,7 +176,9 @@ impl Instance {
             last_successful_time: 0.0,
             stop_time: None,
             values: Values::from_start_values(spec.variables),
+            values_before_step: Values::from_start_values(spec.variables),
             outputs_stale: true,
+            non_finite: None,
             model: (spec.create)(),
             fmu_states: Vec::new(),
         }
@@ -181,20 +201,26 @@ impl Instance {
         fmi2Status::fmi2Error
     }
 
-    /// The state machine's verdict on calling `function` now; traces the call.
+    /// The state machine's verdict on calling `function` now.
     #[inline]
     pub fn admit(&self, function: Function) -> Result<(), fmi2Status> {
-        if self.filter.enabled(LogCategory::Calls) {
-            self.trace_call(function);
-        }
         if function.allowed_in(self.state) { Ok(()) } else { Err(self.refuse_in_state(function)) }
     }
 
+    /// Whether calls are traced (category logCalls).
+    #[inline]
+    pub fn tracing(&self) -> bool {
+        self.filter.enabled(LogCategory::Calls)
+    }
+
+    /// Traces a finished call: its arguments, the state it was made in and
+    /// the status it returned, which the message also carries.
     #[cold]
     #[inline(never)]
-    fn trace_call(&self, function: Function) {
-        let message = format!("{} called in state {}", function.name(), self.state.name());
-        self.log(fmi2Status::fmi2OK, LogCategory::Calls, &message);
+    pub fn trace_call(&self, function: Function, state: InstanceState, arguments: &str, status: fmi2Status) {
+        let message =
+            format!("{}({arguments}) in state {} -> {}", function.name(), state.name(), status_name(status));
+        self.log(status, LogCategory::Calls, &message);
     }
 
     #[cold]
@@ -288,8 +314,10 @@ impl Instance {
         self.last_successful_time = 0.0;
         self.stop_time = None;
         self.values = Values::from_start_values(self.spec.variables);
+        self.values_before_step = self.values.clone();
         self.model = (self.spec.create)();
         self.outputs_stale = true;
+        self.non_finite = None;
         fmi2Status::fmi2OK
     }
 
@@ -334,6 +362,7 @@ impl Instance {
         if self.outputs_stale {
             self.model.update_outputs(&mut self.values, self.time);
             self.outputs_stale = false;
+            self.non_finite = self.first_non_finite();
         }
     }
 
@@ -353,11 +382,59 @@ impl Instance {
         if !vrs.is_empty() {
             self.refresh_outputs();
         }
+        // No output is handed out while one is not finite: it is either
+        // asked for, or the others were computed along with it.
+        if let Some(vr) = self.non_finite
+            && !vrs.is_empty()
+        {
+            return self.refuse_non_finite(function, vr);
+        }
         let values = self.values.as_slice();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = T::from_store(values[vr as usize]);
         }
         fmi2Status::fmi2OK
+    }
+
+    /// The first variable in the store that is not finite, if any. Inputs
+    /// and parameters are checked when set, so this finds a computed output
+    /// that the model could not compute (absurd inputs or parameters).
+    fn first_non_finite(&self) -> Option<fmi2ValueReference> {
+        self.values.as_slice().iter().position(|v| !v.is_finite()).map(|index| index as fmi2ValueReference)
+    }
+
+    /// Why `vr` could not be computed: its value and what it was computed
+    /// from (the inputs, largest first, or the time and the parameters).
+    #[cold]
+    #[inline(never)]
+    fn non_finite_reason(&self, vr: fmi2ValueReference) -> String {
+        let values = self.values.as_slice();
+        let name = self.spec.variable(vr).map_or("?", |v| v.name);
+        let mut inputs: Vec<(&str, f64)> = self
+            .spec
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| (v.name, values[v.value_reference as usize]))
+            .collect();
+        let source = if inputs.is_empty() {
+            format!("at t = {} from the parameters", format_number(self.time))
+        } else {
+            inputs.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+            let listed: Vec<String> = inputs.iter().map(|(n, v)| format!("{n} = {}", format_number(*v))).collect();
+            format!("from the inputs {} (largest first)", listed.join(", "))
+        };
+        format!(
+            "{name} cannot be computed {source}: it came out as {}; these values are beyond what the model \
+             can compute, so set smaller ones",
+            format_number(values[vr as usize])
+        )
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_non_finite(&self, function: Function, vr: fmi2ValueReference) -> fmi2Status {
+        self.error(function, &format!("{}; nothing was read", self.non_finite_reason(vr)))
     }
 
     /// Whether `variable` may be set in the current state.
@@ -391,6 +468,7 @@ impl Instance {
         incoming: &[T::C],
     ) -> fmi2Status {
         let mut parameter_changed = false;
+        let mut input_set = false;
         // Every value is checked before any is stored: a refused call
         // changes nothing.
         for (&vr, &value) in vrs.iter().zip(incoming) {
@@ -405,6 +483,7 @@ impl Instance {
                 return self.error(function, &format!("{reason}; the value was not applied"));
             }
             parameter_changed |= variable.causality == Causality::Parameter;
+            input_set |= variable.causality == Causality::Input;
         }
         // Parameters set after initialization are checked together at once;
         // before that, only when initialization mode is left.
@@ -419,6 +498,9 @@ impl Instance {
         {
             self.values = previous;
             return self.error(function, &format!("{message}; the change was not applied"));
+        }
+        if input_set {
+            self.model.inputs_set();
         }
         if !vrs.is_empty() {
             self.outputs_stale = true;
@@ -462,28 +544,42 @@ impl Instance {
         // Bring feedthrough outputs up to date so that what the step starts
         // from is what the host could have read.
         self.refresh_outputs();
-        match self.model.do_step(&mut self.values, current_communication_point, step) {
+        self.values_before_step.as_mut_slice().copy_from_slice(self.values.as_slice());
+        let outcome = match self.non_finite {
+            Some(vr) => Err(self.non_finite_reason(vr)),
+            None => self.model.do_step(&mut self.values, current_communication_point, step).and_then(|()| {
+                // What the step computed must be finite too.
+                self.first_non_finite().map_or(Ok(()), |vr| Err(self.non_finite_reason(vr)))
+            }),
+        };
+        match outcome {
             Ok(()) => {
                 self.time = current_communication_point + step;
                 self.last_successful_time = self.time;
                 self.outputs_stale = true;
                 fmi2Status::fmi2OK
             }
-            Err(message) => {
-                self.state = InstanceState::StepFailed;
-                self.log(
-                    fmi2Status::fmi2Discard,
-                    LogCategory::Discard,
-                    &format!(
-                        "fmi2DoStep: step from t = {} by {} discarded: {message}; the state at t = {} is kept",
-                        format_number(current_communication_point),
-                        format_number(step),
-                        format_number(self.time)
-                    ),
-                );
-                fmi2Status::fmi2Discard
-            }
+            Err(message) => self.discard_step(current_communication_point, step, &message),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn discard_step(&mut self, from: f64, step: f64, reason: &str) -> fmi2Status {
+        self.values.as_mut_slice().copy_from_slice(self.values_before_step.as_slice());
+        self.state = InstanceState::StepFailed;
+        self.log(
+            fmi2Status::fmi2Discard,
+            LogCategory::Discard,
+            &format!(
+                "fmi2DoStep: step from t = {} by {} discarded: {reason}; the values at t = {} are kept. \
+                 To go on, restore an earlier FMU state with fmi2SetFMUstate, or start again with fmi2Reset",
+                format_number(from),
+                format_number(step),
+                format_number(self.time)
+            ),
+        );
+        fmi2Status::fmi2Discard
     }
 
     pub fn last_successful_time(&self) -> f64 {
@@ -590,6 +686,7 @@ impl Instance {
                 self.last_successful_time = snapshot.last_successful_time;
                 self.outputs_stale = snapshot.outputs_stale;
                 self.values.as_mut_slice().copy_from_slice(&snapshot.values);
+                self.non_finite = self.first_non_finite();
                 self.model = model;
                 fmi2Status::fmi2OK
             }

@@ -85,6 +85,10 @@ pub trait Model: Send {
     /// left, with the start time.
     fn initialize(&mut self, _values: &mut Values, _time: f64) {}
 
+    /// The host has set one or more inputs at the current communication
+    /// point (called after the values are stored).
+    fn inputs_set(&mut self) {}
+
     /// Brings outputs that depend directly on inputs (or on time) up to date
     /// with the current inputs. Called before any output is read after an
     /// input or a step changed something.

@@ -45,6 +45,18 @@ pub enum fmi2Status {
     fmi2Pending = 5,
 }
 
+/// The status's C name, for log messages.
+pub fn status_name(status: fmi2Status) -> &'static str {
+    match status {
+        fmi2Status::fmi2OK => "fmi2OK",
+        fmi2Status::fmi2Warning => "fmi2Warning",
+        fmi2Status::fmi2Discard => "fmi2Discard",
+        fmi2Status::fmi2Error => "fmi2Error",
+        fmi2Status::fmi2Fatal => "fmi2Fatal",
+        fmi2Status::fmi2Pending => "fmi2Pending",
+    }
+}
+
 /// The host's logger. It is variadic: the FMU always passes `"%s"` as the
 /// format and the message as its only argument, so that a `%` inside a
 /// message cannot be read as a conversion.

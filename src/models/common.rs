@@ -81,15 +81,26 @@ pub trait ControlLawFmu: Send + 'static {
 }
 
 /// A controller FMU: the law evaluated whenever its sample clock says so
-/// and its outputs held in between.
+/// and its outputs held in between (the semantics: `control::sampling`).
+///
+/// With Ts > 0, a sample instant inside a step is evaluated by that step
+/// from the inputs held over it. A sample instant at a communication point
+/// is evaluated from the inputs the host sets there: as soon as the host
+/// sets one (and again at every later set until the step), or, if it sets
+/// none, by the step that starts there. Read there before any input is set,
+/// the outputs still hold the previous sample, since the inputs of that
+/// instant are not known yet; the first instant has no previous sample and
+/// uses the inputs as they are.
 pub struct SampledController<L> {
     clock: SampleClock,
+    /// The host set an input at the current communication point.
+    inputs_set_here: bool,
     law: PhantomData<L>,
 }
 
 impl<L> SampledController<L> {
     pub fn new() -> Self {
-        Self { clock: SampleClock::new(0.0, 0.0), law: PhantomData }
+        Self { clock: SampleClock::new(0.0, 0.0), inputs_set_here: false, law: PhantomData }
     }
 }
 
@@ -102,23 +113,41 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         self.clock = SampleClock::new(L::sample_period(values), time);
     }
 
+    fn inputs_set(&mut self) {
+        self.inputs_set_here = true;
+    }
+
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
-        if self.clock.is_sample_due(time) {
+        let clock = &self.clock;
+        if clock.is_continuous() || (clock.is_due(time) && (clock.before_first_sample() || self.inputs_set_here)) {
             L::evaluate(values);
         }
     }
 
-    fn do_step(&mut self, _values: &mut Values, time: f64, _step: f64) -> Result<(), String> {
-        self.clock.leave(time);
+    fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
+        let end = time + step;
+        // Every instant sampled in this step (at its start or inside it)
+        // sees the same held inputs, so one evaluation serves them all.
+        if self.clock.has_instant_before(end) {
+            L::evaluate(values);
+        }
+        self.clock.pass_instants_before(end);
+        self.inputs_set_here = false;
         Ok(())
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
         save_clock(&self.clock, out);
+        out.push(self.inputs_set_here as u8);
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        self.clock = restore_clock(bytes)?;
+        let (clock_bytes, flag) = match bytes.split_last() {
+            Some((&flag, clock_bytes)) if flag <= 1 => (clock_bytes, flag == 1),
+            _ => return Err("the controller's state in the FMU state is malformed".into()),
+        };
+        self.clock = restore_clock(clock_bytes)?;
+        self.inputs_set_here = flag;
         Ok(())
     }
 }

@@ -49,7 +49,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     description: "Synergetic (ADAR) controller on serial invariant manifolds for a flexible joint",
     variables: Var::VARIABLES,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
-    documentation_html: include_str!("synergetic_controller.html"),
+    documentation_html: concat!(include_str!("synergetic_controller.html"), include_str!("sampled_controller.html")),
     create: || Box::new(SampledController::<Synergetic>::new()),
 };
 
