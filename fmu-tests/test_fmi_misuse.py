@@ -538,6 +538,7 @@ def test_a_hosts_default_logging_off_still_explains_refusals(ready):
     # default: it silences the call trace, not the reasons for refusals.
     ready.fmu.setDebugLogging(True, [])
     ready.fmu.setDebugLogging(False, [])
+    ready.clear_log()
     ready.step(H)
     assert not ready.messages("logCalls")
     ready.refused(ready.fmu.setReal, [ready.vr["k"]], [-1.0]).expect("fmi2SetReal", "k = -1", status=fmi2Error)

@@ -46,5 +46,9 @@ fn require(name: &str, value: f64, in_range: bool, range: &str) -> Result<(), St
 
 /// Refuses a non-finite `value` of a parameter that may take any real value.
 fn require_finite(name: &str, value: f64) -> Result<(), String> {
-    if value.is_finite() { Ok(()) } else { Err(format!("parameter {name} = {} is invalid: it must be finite", Compact(value))) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("parameter {name} = {} is invalid: it must be finite", Compact(value)))
+    }
 }

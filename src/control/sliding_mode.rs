@@ -7,8 +7,8 @@
 
 use super::reference::ReferenceSample;
 use super::tracking::TrackingErrors;
-use crate::numbers::Compact;
 use super::{require, require_finite, saturate};
+use crate::numbers::Compact;
 use crate::physics::{FlexibleJointParams, State};
 
 /// Gains of the sliding-mode law.

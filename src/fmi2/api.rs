@@ -304,7 +304,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
             real_text(stopTime)
         )
     };
-    unsafe { call_with(c, Function::SetupExperiment, arguments, |instance| instance.setup_experiment(startTime, stop_time)) }
+    unsafe {
+        call_with(c, Function::SetupExperiment, arguments, |instance| instance.setup_experiment(startTime, stop_time))
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -735,25 +737,33 @@ unsafe fn status_query<T>(
     answer: impl FnOnce(&Instance, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
     unsafe {
-        call_with(c, function, |_| format!("s = {kind}"), |instance| {
-            if value.is_null() {
-                return null_argument(instance, function, "value");
-            }
-            match answer(instance, kind) {
-                Some(result) => {
-                    value.write(result);
-                    fmi2OK
+        call_with(
+            c,
+            function,
+            |_| format!("s = {kind}"),
+            |instance| {
+                if value.is_null() {
+                    return null_argument(instance, function, "value");
                 }
-                None => {
-                    instance.log(
-                        fmi2Discard,
-                        super::logging::LogCategory::Discard,
-                        &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
-                    );
-                    fmi2Discard
+                match answer(instance, kind) {
+                    Some(result) => {
+                        value.write(result);
+                        fmi2OK
+                    }
+                    None => {
+                        instance.log(
+                            fmi2Discard,
+                            super::logging::LogCategory::Discard,
+                            &format!(
+                                "{}: status kind {kind} is not available (steps are synchronous)",
+                                function.name()
+                            ),
+                        );
+                        fmi2Discard
+                    }
                 }
-            }
-        })
+            },
+        )
     }
 }
 

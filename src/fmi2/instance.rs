@@ -218,8 +218,7 @@ impl Instance {
     #[cold]
     #[inline(never)]
     pub fn trace_call(&self, function: Function, state: InstanceState, arguments: &str, status: fmi2Status) {
-        let message =
-            format!("{}({arguments}) in state {} -> {}", function.name(), state.name(), status_name(status));
+        let message = format!("{}({arguments}) in state {} -> {}", function.name(), state.name(), status_name(status));
         self.log(status, LogCategory::Calls, &message);
     }
 

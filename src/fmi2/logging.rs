@@ -62,7 +62,8 @@ impl LogCategory {
 pub struct LogFilter(u8);
 
 impl LogFilter {
-    const STATUS: u8 = 1 << LogCategory::Error as u8 | 1 << LogCategory::Warning as u8 | 1 << LogCategory::Discard as u8;
+    const STATUS: u8 =
+        1 << LogCategory::Error as u8 | 1 << LogCategory::Warning as u8 | 1 << LogCategory::Discard as u8;
 
     pub fn at_instantiation(logging_on: bool) -> Self {
         let mut filter = LogFilter(Self::STATUS);
