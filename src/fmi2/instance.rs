@@ -555,7 +555,9 @@ impl Instance {
             Ok(()) => {
                 self.time = current_communication_point + step;
                 self.last_successful_time = self.time;
-                self.outputs_stale = true;
+                // The store was just found finite.
+                self.non_finite = None;
+                self.outputs_stale = !self.model.outputs_current_after_step();
                 fmi2Status::fmi2OK
             }
             Err(message) => self.discard_step(current_communication_point, step, &message),

@@ -94,6 +94,15 @@ pub trait Model: Send {
     /// input or a step changed something.
     fn update_outputs(&mut self, _values: &mut Values, _time: f64) {}
 
+    /// Whether the outputs are up to date once `do_step` has returned: true
+    /// for a model whose outputs depend on the inputs and its own state
+    /// only (not on time), and whose step updates them. The exporter then
+    /// does not compute them again before the next read, so a feedthrough
+    /// output is computed at most once per set of inputs.
+    fn outputs_current_after_step(&self) -> bool {
+        false
+    }
+
     /// Advances the model from `time` to `time + step` with the inputs held.
     /// On error nothing in `values` or `self` may have changed.
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;

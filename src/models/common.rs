@@ -124,6 +124,15 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         }
     }
 
+    /// The law depends on the inputs only, not on time: with Ts = 0 the
+    /// outputs computed before the step still hold; with Ts > 0 the step
+    /// itself has taken every sample before its end, and one at its end
+    /// waits for the inputs the host sets there, which mark the outputs
+    /// stale again.
+    fn outputs_current_after_step(&self) -> bool {
+        true
+    }
+
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let end = time + step;
         // Every instant sampled in this step (at its start or inside it)

@@ -55,6 +55,11 @@ fn params(values: &Values) -> FlexibleJointParams {
 }
 
 impl Model for FlexibleJointModel {
+    /// The outputs are the state, which the step updates.
+    fn outputs_current_after_step(&self) -> bool {
+        true
+    }
+
     fn validate(&self, values: &Values) -> Result<(), String> {
         params(values).validate()
     }
