@@ -91,7 +91,7 @@ def settling_time(t: np.ndarray, y: np.ndarray, band: float) -> float:
 
 
 def cascade_matrix(T1: float, T2: float, T3: float, b: float) -> np.ndarray:
-    """The closed loop of DERIVATION.md §1 in z = (s1, psi2, psi3):
+    """The closed loop of docs/DERIVATION.md §3.4 in z = (s1, psi2, psi3):
     s1' = -s1/T1, psi2' = s1 - psi2/T2, psi3' = b psi2 - psi3/T3, b = k/I."""
     return np.array([[-1.0 / T1, 0.0, 0.0], [1.0, -1.0 / T2, 0.0], [0.0, b, -1.0 / T3]])
 

@@ -1,5 +1,5 @@
 """The two controller FMUs in closed loop with the plant, against the theory
-of DERIVATION.md §1-§2, plus their parameter and input checks.
+of docs/DERIVATION.md §3-§4, plus their parameter and input checks.
 
 Closed loops run through `study.closed_loop.run` (Reference -> controller
 -> FlexibleJoint, 1 ms communication step, torque computed at each
@@ -60,7 +60,7 @@ REFERENCE = ["xd", "dxd", "d2xd", "d3xd", "d4xd"]
 )
 def test_synergetic_manifolds_follow_the_linear_cascade(T1, T2, T3, figures):
     # Without the torque limit the closed loop in (s1, psi2, psi3) is linear
-    # and triangular (DERIVATION.md §1); its exact solution from the
+    # and triangular (docs/DERIVATION.md §3.4); its exact solution from the
     # measured initial values is expm(A t) z0 (exact also for the Jordan
     # block that T1 = T2 gives).
     gains = {"T1": T1, "T2": T2, "T3": T3, "tau_max": NO_LIMIT}
@@ -112,7 +112,7 @@ def test_regulation_enters_and_stays_in_band(controller, figures):
 
 
 def test_paper_manifold_tracking_lags_with_the_predicted_error(figures, extract_fmu):
-    # Variant A: e1' = K e1 - xd' (DERIVATION.md §1), so for xd = sin(w t)
+    # Variant A: e1' = K e1 - xd' (docs/DERIVATION.md §3.5), so for xd = sin(w t)
     # the steady state is e1 = Re{E exp(j w t)}, E = -w / (j w - K), of
     # amplitude w / sqrt(w^2 + K^2) = 0.01613 rad with the default K.
     assert float(extract_fmu(SYNERGETIC).variable("K").start) == K_GAIN

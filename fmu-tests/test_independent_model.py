@@ -2,7 +2,7 @@
 
 Plant (eq. 6), reference, the synergetic law (both outer manifolds) and the
 sliding mode law are re-implemented here from the formulas in
-/work/shared/design/DERIVATION.md, in plain Python; nothing calls the Rust
+docs/DERIVATION.md, in plain Python; nothing calls the Rust
 code. The loop uses the co-simulation's discrete-time semantics: at each
 1 ms communication point the torque is computed from the state and the
 reference there (or, with Ts > 0, only at multiples of Ts), limited to
@@ -100,7 +100,7 @@ def clamp(value, limit):
 
 
 def tau_synergetic(x, r, gains: dict, p: Model, exact_tracking: bool) -> float:
-    """DERIVATION.md §1, `tau_adar` (variant A: paper, B: exact tracking)."""
+    """docs/DERIVATION.md §3, `tau_adar` (variant A: paper, B: exact tracking)."""
     K, T1, T2, T3 = gains["K"], gains["T1"], gains["T2"], gains["T3"]
     x1, x2, x3, x4 = x
     r0, r1, r2, r3, r4 = r
@@ -125,7 +125,7 @@ def tau_synergetic(x, r, gains: dict, p: Model, exact_tracking: bool) -> float:
 
 
 def tau_sliding_mode(x, r, gains: dict, p: Model) -> float:
-    """DERIVATION.md §2."""
+    """docs/DERIVATION.md §4."""
     a1, a2, a3, Gamma, Phi = (gains[n] for n in ("alpha1", "alpha2", "alpha3", "Gamma", "Phi"))
     x1, x2, x3, x4 = x
     r0, r1, r2, r3, r4 = r

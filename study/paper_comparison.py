@@ -7,6 +7,9 @@ import math
 
 from study.output import markdown_table, number
 
+PAPER_TITLE = ("\"Synthesis of sliding mode control for flexible-joint manipulators based on serial invariant "
+               "manifolds\" (2022)")
+
 PAPER_QUOTES = {
     "regulation": "The setting time of q1 to the error value 0.015 (rad) is 1.86 s and for the sliding "
                   "controller normally is 1.92 s.",
@@ -40,18 +43,18 @@ def comparison_rows(metrics: dict, smc_settling_over_phi: tuple[float, float], l
     return [
         ["Regulation: settling time of q1 into 0.015 rad", "Synergetic, paper manifold",
          f"{paper['regulation_settling_time_s']['synergetic']} s", f"{number(syn_reg['settling_time_s'])} s",
-         "Our corrected law makes the loop exactly linear with poles -31, -3.33, -5, -5 (DERIVATION.md §1) and "
+         "Our corrected law makes the loop exactly linear with poles -31, -3.33, -5, -5 (docs/DERIVATION.md §3.4) and "
          f"stays inside the torque limit here (peak {syn_reg['peak_abs_tau_Nm']:.2f} N.m), so this is the "
          "response the paper's own gains design; the paper's value does not follow from its stated design, and "
          "its printed law differs from it (s1 = x4 - dphi1/dt and the phi1 coefficient K T3/(k T3), "
-         "DERIVATION.md §3 items 7, 11), with no solver or sample period given to reproduce it."],
+         "docs/DERIVATION.md §6 items 3, 7), with no solver or sample period given to reproduce it."],
         ["Regulation: settling time of q1 into 0.015 rad", "SMC",
          f"{paper['regulation_settling_time_s']['smc']} s", f"{number(smc_reg['settling_time_s'])} s",
          "On sigma = 0 our corrected SMC gives (s + 3)^3 e1 = 0, which sets this time from this initial state: "
          f"the torque limit only cuts the first {1e3 * smc_reg['saturated_time_s']:.0f} ms of the reaching "
          f"phase and the boundary layer hardly matters (Phi = 1 to 10 moves it by {phi_spread:.3f} s at "
          "Ts = 1 ms, ts_sweep.md), so no boundary layer gives 1.92 s; the paper's printed SMC (40) differs from "
-         "ours (opposite f2 sign, u on both sides, no factor J: DERIVATION.md §3 items 3, 15)."],
+         "ours (opposite f2 sign, u on both sides, no factor J: docs/DERIVATION.md §6 items 2, 11)."],
         ["Tracking: time to reach and stay in the 0.015 rad band", "Synergetic, paper manifold",
          f"{paper['tracking_time_to_follow_s']['synergetic']} s", number(syn_trk["band_time_s"]),
          f"On the paper's manifold e1' = K e1 - xd', a steady lag of amplitude {lag:.4f} rad (measured "
@@ -61,14 +64,14 @@ def comparison_rows(metrics: dict, smc_settling_over_phi: tuple[float, float], l
         ["Tracking: time to reach and stay in the 0.015 rad band", "Synergetic, exact tracking",
          f"(not in the paper; {paper['tracking_time_to_follow_s']['synergetic']} s for its law)",
          f"{number(exact_trk['band_time_s'])} s",
-         "Our variant B (DERIVATION.md §1) removes the lag, so the error decays with the designed poles to "
+         "Our variant B (docs/DERIVATION.md §3.5) removes the lag, so the error decays with the designed poles to "
          f"{exact_trk['steady_error_rad']:.1e} rad; the paper has no such law."],
         ["Tracking: time to reach and stay in the 0.015 rad band", "SMC",
          f"{paper['tracking_time_to_follow_s']['smc']} s", f"{number(smc_trk['band_time_s'])} s",
          "Our corrected SMC feeds xd'''' forward and gives (s + 3)^3 error dynamics on sigma = 0 after a "
          f"{1e3 * smc_trk['saturated_time_s']:.0f} ms saturated reaching phase; the paper's printed SMC uses "
-         "wrong derivative orders of xd in e4 and (40) and the wrong f2 sign (DERIVATION.md §3 items 3, 13, "
-         "15), so the paper's 4.15 s is not for the law we simulate."],
+         "wrong derivative orders of xd in e4 and (40) and the wrong f2 sign (docs/DERIVATION.md §6 items 2, 9, "
+         "11), so the paper's 4.15 s is not for the law we simulate."],
         ["Tracking: \"large tracking error\" (undefined in the paper)", "Synergetic, paper manifold",
          f"{paper['tracking_large_error_rad']['synergetic']} rad",
          f"{syn_trk['largest_error_after_band_rad']:.4f} rad over the last 10 s (band never reached); "
@@ -77,7 +80,7 @@ def comparison_rows(metrics: dict, smc_settling_over_phi: tuple[float, float], l
          f"above our steady lag and far below our transient peak ({syn_trk['peak_abs_error_rad']:.3f} rad, "
          "set by starting at rest while xd moves at 0.5 rad/s), so it is most likely the paper's steady "
          "error, from a printed law that also omits the d(phi)/dt terms of a moving reference "
-         "(DERIVATION.md §3 item 8)."],
+         "(docs/DERIVATION.md §6 item 4)."],
         ["Tracking: \"large tracking error\" (undefined in the paper)", "SMC",
          f"{paper['tracking_large_error_rad']['smc']} rad",
          f"{smc_trk['largest_error_after_band_rad']:.4f} rad after the band time; "
@@ -131,6 +134,9 @@ def _verdict(holds: bool) -> str:
 def comparison_markdown(metrics: dict, smc_settling_over_phi: tuple[float, float], lag: float) -> str:
     return "\n".join([
         "## Compared with the paper (section 4.2)",
+        "",
+        f"The paper: {PAPER_TITLE}. Our laws are the corrected ones derived in docs/DERIVATION.md (in the "
+        "repository), whose §6 lists each difference from the paper's printed equations.",
         "",
         f"> Case 1: \"{PAPER_QUOTES['regulation']}\"",
         ">",

@@ -1,7 +1,7 @@
 """Sweep of the controllers' sample period Ts on the regulation case, with
 the SMC's boundary-layer width Phi as a second axis.
 
-DERIVATION.md §2: inside the layer the sampled SMC obeys
+docs/DERIVATION.md §5: inside the layer the sampled SMC obeys
 sigma[n+1] ~ (1 - Gamma Ts / Phi) sigma[n], so it is chatter-free only if
 Gamma Ts / Phi < 2, i.e. Phi > Gamma Ts / 2.
 """
@@ -178,7 +178,7 @@ def sweep_markdown(entries: list[dict], gamma: float) -> str:
         "",
         *onset_lines,
         "",
-        "## Check of DERIVATION.md §2: chatter-free iff Phi > Gamma Ts / 2",
+        "## Check of docs/DERIVATION.md §5: chatter-free iff Phi > Gamma Ts / 2",
         "",
         f"The prediction matches the measured verdict in {agreeing} of {len(smc)} SMC runs.",
         *[f"At Phi = Gamma Ts / 2 exactly (Phi = {e['Phi']:g}, Ts = {_ms(e['Ts_s'])} ms) the sampled layer is "

@@ -2,7 +2,7 @@
 //!
 //! `reference` generates the desired link angle and its first four time
 //! derivatives, `synergetic` and `sliding_mode` hold the two control laws of
-//! `DERIVATION.md` §1 and §2. `tracking` computes the tracking errors both
+//! `docs/DERIVATION.md` §3 and §4. `tracking` computes the tracking errors both
 //! laws share.
 
 pub mod reference;

@@ -1,6 +1,6 @@
 //! Reference trajectories for the link angle q1, with the first four time
 //! derivatives in closed form: the synergetic law (variant B) and the sliding
-//! mode law need xd up to xd'''' (`DERIVATION.md` §1, §2).
+//! mode law need xd up to xd'''' (`docs/DERIVATION.md` §3, §4).
 
 use super::{require, require_finite};
 

@@ -1,4 +1,4 @@
-//! Classical sliding-mode control with a boundary layer, `DERIVATION.md` §2.
+//! Classical sliding-mode control with a boundary layer, `docs/DERIVATION.md` §4.
 //!
 //! The sliding variable sigma = alpha1 e1 + alpha2 e2 + alpha3 e3 + e4 has
 //! relative degree one in tau: sigma' = drift(x, t) + (k / (I J)) tau. The

@@ -1,5 +1,5 @@
 //! The synergetic (ADAR) controller on serial invariant manifolds,
-//! `DERIVATION.md` §1.
+//! `docs/DERIVATION.md` §3.
 //!
 //! Three nested manifolds, each affine in the next state with coefficient 1:
 //!

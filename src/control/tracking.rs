@@ -1,4 +1,4 @@
-//! The tracking errors e1..e4 of `DERIVATION.md` §0, shared by both laws.
+//! The tracking errors e1..e4 of `docs/DERIVATION.md` §2, shared by both laws.
 
 use super::reference::ReferenceSample;
 use crate::physics::{FlexibleJointParams, State};

@@ -1,5 +1,5 @@
 //! The `SlidingModeController` FMU: the classical sliding mode law with a
-//! sat() boundary layer (`DERIVATION.md` §2), optionally sampled and held.
+//! sat() boundary layer (`docs/DERIVATION.md` §4), optionally sampled and held.
 
 use super::common::*;
 use crate::control::{SlidingModeController, SlidingModeGains};

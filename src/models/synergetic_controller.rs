@@ -1,5 +1,5 @@
 //! The `SynergeticController` FMU: the ADAR law on serial invariant
-//! manifolds (`DERIVATION.md` §1), optionally sampled and held.
+//! manifolds (`docs/DERIVATION.md` §3), optionally sampled and held.
 
 use super::common::*;
 use crate::control::{OuterManifold, SynergeticController, SynergeticGains};

@@ -1,4 +1,4 @@
-//! The single flexible joint of eq. (6) of the paper (see `DERIVATION.md` §0):
+//! The single flexible joint of eq. (6) of the paper (see `docs/DERIVATION.md` §1):
 //!
 //! ```text
 //! x1' = x2
