@@ -193,11 +193,15 @@ def test_every_real_of_the_plant_has_a_defined_unit(plant_path):
 def test_packaged_description_matches_the_committed_copy(fmu_path, repo_root):
     # modelDescription/<Model>.xml is the committed reference (cargo test
     # compares it with the generator); a difference here means dist/ is stale.
+    # The committed copy leaves out generationDateAndTime, the one attribute
+    # that depends on the commit (README, "The FMUs"); the packaged one has it.
     committed = repo_root / "modelDescription" / f"{fmu_path.stem}.xml"
     if not committed.exists():
         pytest.skip(f"no committed {committed.relative_to(repo_root)}")
     with zipfile.ZipFile(fmu_path) as archive:
         packaged = archive.read("modelDescription.xml").decode("utf-8")
-    assert packaged == committed.read_text(encoding="utf-8"), (
+    stamps = re.findall(r' generationDateAndTime="[^"]*"', packaged)
+    assert len(stamps) == 1, f"{fmu_path.name}: {len(stamps)} generationDateAndTime attributes"
+    assert packaged.replace(stamps[0], "", 1) == committed.read_text(encoding="utf-8"), (
         f"{fmu_path.name} differs from {committed.relative_to(repo_root)}: run scripts/build-fmus"
     )

@@ -1,9 +1,12 @@
 //! The committed `modelDescription/<Model>.xml` files are what the code
 //! generates, and every model's declaration is consistent. Refresh the
 //! committed copies with
-//! `scripts/build-fmus --refresh-committed`.
+//! `scripts/build-fmus --refresh-committed`. The committed files leave out
+//! `generationDateAndTime`, the one attribute that depends on the commit
+//! rather than on the code; the `.fmu` adds it (tested below).
 
-use flexjoint_fmu::fmi2::xml;
+use flexjoint_fmu::fmi2::provenance::GenerationTime;
+use flexjoint_fmu::fmi2::{package, xml};
 use std::path::Path;
 
 #[test]
@@ -73,4 +76,76 @@ fn the_guid_changes_when_the_interface_changes() {
         base
     );
     assert_eq!(changed(|_| ()), base);
+}
+
+#[test]
+fn the_packaged_description_is_the_committed_one_plus_the_generation_time() {
+    // modelDescription/<Model>.xml commits the description without
+    // generationDateAndTime (it depends on the commit, which cannot name its
+    // own time); the .fmu adds that one attribute and nothing else, and the
+    // GUID does not change with it.
+    for seconds in [0, 1_798_000_000] {
+        let time = GenerationTime::from_unix_seconds(seconds);
+        let attribute = format!(" generationDateAndTime=\"{}\"", time.iso8601());
+        for spec in flexjoint_fmu::registry() {
+            let packaged = xml::packaged_model_description(spec, &time);
+            assert_eq!(packaged.matches(&attribute).count(), 1, "{}: {attribute} missing", spec.name);
+            assert_eq!(packaged.replacen(&attribute, "", 1), xml::model_description(spec), "{}", spec.name);
+            assert!(!xml::model_description(spec).contains("generationDateAndTime"));
+        }
+    }
+}
+
+#[test]
+fn every_description_names_version_author_copyright_and_license() {
+    let license = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("LICENSE")).unwrap();
+    assert!(license.starts_with("MIT License\n"), "LICENSE is not the MIT license");
+    let copyright = license.lines().find(|l| l.starts_with("Copyright")).unwrap();
+    for spec in flexjoint_fmu::registry() {
+        let description = xml::model_description(spec);
+        for attribute in [
+            format!("version=\"{}\"", env!("CARGO_PKG_VERSION")),
+            format!("author=\"{}\"", env!("CARGO_PKG_AUTHORS")),
+            format!("copyright=\"{copyright}\""),
+            "license=\"MIT\"".to_string(),
+        ] {
+            assert!(description.contains(&format!(" {attribute} ")), "{}: no {attribute}", spec.name);
+        }
+    }
+}
+
+#[test]
+fn packaging_is_a_function_of_the_inputs_only() {
+    // The same model, library bytes and generation time give the same bytes,
+    // whatever the clock says; every entry carries the generation time.
+    let folder = std::env::temp_dir().join(format!("flexjoint-fmu-reproducible-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).unwrap();
+    let spec = flexjoint_fmu::registry()[0];
+    let library = b"not a real library: only the archive's bytes are compared".as_slice();
+    let time = GenerationTime::from_unix_seconds(1_798_000_000);
+    let write = |name: &str, time: &GenerationTime| {
+        let path = folder.join(name);
+        package::write_fmu(spec, library, &path, time).unwrap();
+        std::fs::read(&path).unwrap()
+    };
+    let first = write("first.fmu", &time);
+    std::thread::sleep(std::time::Duration::from_millis(2100)); // past zip's 2 s clock resolution
+    let second = write("second.fmu", &time);
+    assert!(first == second, "two packagings with one generation time differ");
+    let later = write("later.fmu", &GenerationTime::from_unix_seconds(1_798_000_000 + 86_400));
+    assert!(first != later, "the generation time does not reach the archive");
+
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(first)).unwrap();
+    assert_eq!(archive.len(), 3);
+    for index in 0..archive.len() {
+        let entry = archive.by_index(index).unwrap();
+        let stamp = entry.last_modified().unwrap();
+        assert_eq!(
+            (stamp.year(), stamp.month(), stamp.day(), stamp.hour(), stamp.minute(), stamp.second()),
+            (2026, 12, 23, 4, 26, 40),
+            "{:?}",
+            entry.name()
+        );
+    }
+    std::fs::remove_dir_all(&folder).unwrap();
 }

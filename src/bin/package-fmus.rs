@@ -6,12 +6,45 @@
 //! committed (`modelDescription/<Model>.xml`, `docs/VARIABLES.md`), which
 //! tests compare with what the code generates.
 //!
+//! The FMUs' generation time (`generationDateAndTime` and the zip entries'
+//! timestamps) is `SOURCE_DATE_EPOCH` if set (the reproducible-builds
+//! convention), else the time of the checked-out commit, never the clock: two
+//! packagings of one commit give the same bytes.
+//!
 //! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
 
+use flexjoint_fmu::fmi2::provenance::GenerationTime;
 use flexjoint_fmu::fmi2::{docs, package, xml};
 use flexjoint_fmu::{models, ssp};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
+use std::process::{Command, ExitCode};
+
+/// Unix seconds of `SOURCE_DATE_EPOCH`, else of the commit checked out in
+/// `repository` (its committer time).
+fn generation_time(repository: &Path) -> Result<GenerationTime, String> {
+    if let Some(value) = std::env::var_os("SOURCE_DATE_EPOCH") {
+        let value = value.to_string_lossy();
+        let seconds = value
+            .trim()
+            .parse::<i64>()
+            .map_err(|_| format!("SOURCE_DATE_EPOCH = {value:?} is not a number of seconds since 1970"))?;
+        return Ok(GenerationTime::from_unix_seconds(seconds));
+    }
+    let output = Command::new("git")
+        .args(["log", "-1", "--format=%ct", "HEAD"])
+        .current_dir(repository)
+        .output()
+        .map_err(|e| format!("cannot run git for the commit time ({e}): set SOURCE_DATE_EPOCH"))?;
+    let text = String::from_utf8_lossy(&output.stdout);
+    match text.trim().parse::<i64>() {
+        Ok(seconds) if output.status.success() => Ok(GenerationTime::from_unix_seconds(seconds)),
+        _ => Err(format!(
+            "no commit time from git in {} ({}): set SOURCE_DATE_EPOCH",
+            repository.display(),
+            String::from_utf8_lossy(&output.stderr).trim()
+        )),
+    }
+}
 
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -25,6 +58,8 @@ fn run() -> Result<(), String> {
         _ => return Err(format!("unexpected arguments {rest:?}")),
     };
     let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let generated = generation_time(repository)?;
+    println!("generation time {}", generated.iso8601());
     let write = |path: PathBuf, content: String| -> Result<(), String> {
         std::fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
         std::fs::write(&path, content).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -36,7 +71,7 @@ fn run() -> Result<(), String> {
     for spec in flexjoint_fmu::registry() {
         spec.check_declaration()?;
         let destination = out.join(format!("{}.fmu", spec.name));
-        package::write_fmu(spec, &library_bytes, &destination)
+        package::write_fmu(spec, &library_bytes, &destination, &generated)
             .map_err(|e| format!("{}: {e}", destination.display()))?;
         println!("wrote {}", destination.display());
         if refresh {

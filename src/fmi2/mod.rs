@@ -6,7 +6,8 @@
 //! store). From that one declaration this layer derives:
 //! - `modelDescription.xml` ([`xml`]), including the GUID, a hash of it;
 //! - the exported C API with the FMI state machine ([`api`], [`state`]);
-//! - the HTML documentation ([`docs`]) and the `.fmu` archive ([`package`]).
+//! - the HTML documentation ([`docs`]) and the `.fmu` archive ([`package`]),
+//!   with who generated it, under which terms and when ([`provenance`]).
 
 pub mod api;
 pub mod docs;
@@ -14,6 +15,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod package;
+pub mod provenance;
 pub mod snapshot;
 pub mod state;
 pub mod types;

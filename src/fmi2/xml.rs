@@ -7,22 +7,32 @@
 
 use super::logging::LogCategory;
 use super::model::ModelSpec;
+use super::provenance::{self, GenerationTime};
 use super::units;
 use super::variables::{Causality, Dependencies, Initial, Type, Variable, format_number};
 use sha2::{Digest, Sha256};
 use std::fmt::Write;
 
-pub const GENERATION_TOOL: &str = concat!("flexjoint-fmu ", env!("CARGO_PKG_VERSION"));
+pub use super::provenance::GENERATION_TOOL;
 
-/// The complete `modelDescription.xml` of a model.
+/// The `modelDescription.xml` of a model without `generationDateAndTime`:
+/// everything that follows from the code alone. This is what
+/// `modelDescription/<Model>.xml` commits and what the GUID hashes.
 pub fn model_description(spec: &ModelSpec) -> String {
-    render(spec, &guid(spec))
+    render(spec, &guid(spec), None)
 }
 
-/// The GUID: a hash of the whole model description (with the GUID left
-/// empty), so it changes whenever anything in the interface changes.
+/// The `modelDescription.xml` packaged in the `.fmu`: [`model_description`]
+/// plus the one attribute `generationDateAndTime`.
+pub fn packaged_model_description(spec: &ModelSpec, generated: &GenerationTime) -> String {
+    render(spec, &guid(spec), Some(generated))
+}
+
+/// The GUID: a hash of the model description (with the GUID left empty and
+/// without the generation time), so it changes whenever anything in the
+/// interface changes, and only then.
 pub fn guid(spec: &ModelSpec) -> String {
-    let digest = Sha256::digest(render(spec, "").as_bytes());
+    let digest = Sha256::digest(render(spec, "", None).as_bytes());
     let hex: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
 }
@@ -109,15 +119,21 @@ fn join(list: &[usize]) -> String {
     list.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
 }
 
-fn render(spec: &ModelSpec, guid: &str) -> String {
+fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> String {
     let mut out = String::new();
+    let generated = generated.map(|time| format!(" generationDateAndTime=\"{}\"", time.iso8601())).unwrap_or_default();
     let _ = write!(
         out,
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
          <fmiModelDescription fmiVersion=\"2.0\" modelName=\"{name}\" guid=\"{guid}\" description=\"{description}\" \
-         generationTool=\"{tool}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
+         author=\"{author}\" version=\"{version}\" copyright=\"{copyright}\" license=\"{license}\" \
+         generationTool=\"{tool}\"{generated} variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
         name = escape(spec.name),
         description = escape(spec.description),
+        author = escape(provenance::AUTHOR),
+        version = escape(provenance::VERSION),
+        copyright = escape(provenance::COPYRIGHT),
+        license = escape(provenance::LICENSE),
         tool = GENERATION_TOOL,
     );
     // Capabilities, stated honestly: see the README's table of functions.
