@@ -70,6 +70,23 @@ def test_header_alone_declares_every_function_with_the_standard_type(c_compiler,
     assert ok, diagnostics
 
 
+def test_shipped_header_compiles_alone(c_compiler, header, tmp_path):
+    # dist/include/ is all a user gets: with only it on the include path, our
+    # header (which includes the standard's type headers) must compile and
+    # declare every function with the standard's type.
+    ok, diagnostics = compile_c(c_compiler, header_alone_source(), tmp_path, [header.parent])
+    assert ok, diagnostics
+    ok, diagnostics = compile_c(c_compiler, both_headers_source(), tmp_path, [header.parent])
+    assert ok, diagnostics
+
+
+def test_shipped_standard_headers_are_the_standards(header, standard_headers):
+    # The copies in src/fmi2/headers/ (shipped in dist/include/) are fmpy's
+    # copies of the FMI 2.0 standard's headers, byte for byte.
+    for name in ("fmi2TypesPlatform.h", "fmi2FunctionTypes.h", "fmi2Functions.h"):
+        assert (header.parent / name).read_bytes() == (standard_headers / name).read_bytes(), name
+
+
 @pytest.mark.parametrize(
     "original, altered",
     [

@@ -1,7 +1,7 @@
 //! Packages every model of the library into `<out>/<Model>.fmu`, the
 //! closed loop of each controller and case into `<out>/ClosedLoop_*.ssp`
 //! (SSP 1.0, with those FMUs inside), and copies the C header cbindgen
-//! generated to `<out>/include/`. With
+//! generated to `<out>/include/`, with the standard's headers it includes. With
 //! `--refresh-committed` it also rewrites the generated files that are
 //! committed (`modelDescription/<Model>.xml`, `docs/VARIABLES.md`), which
 //! tests compare with what the code generates.
@@ -18,6 +18,11 @@ use flexjoint_fmu::fmi2::{docs, package, xml};
 use flexjoint_fmu::{models, ssp};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+
+/// The FMI 2.0.1 standard's headers (2-clause BSD, Modelica Association),
+/// copied unchanged into `src/fmi2/headers/`; `flexjoint_fmu.h` includes the
+/// first two.
+const STANDARD_HEADERS: [&str; 3] = ["fmi2TypesPlatform.h", "fmi2FunctionTypes.h", "fmi2Functions.h"];
 
 /// Unix seconds of `SOURCE_DATE_EPOCH`, else of the commit checked out in
 /// `repository` (its committer time).
@@ -88,6 +93,12 @@ fn run() -> Result<(), String> {
     }
     let header = Path::new(env!("OUT_DIR")).join("flexjoint_fmu.h");
     std::fs::copy(&header, out.join("include/flexjoint_fmu.h")).map_err(|e| format!("{}: {e}", header.display()))?;
+    // Our header includes the standard's type headers rather than redefining
+    // the types; ship them beside it so that it compiles alone.
+    for name in STANDARD_HEADERS {
+        let source = repository.join("src/fmi2/headers").join(name);
+        std::fs::copy(&source, out.join("include").join(name)).map_err(|e| format!("{}: {e}", source.display()))?;
+    }
     Ok(())
 }
 
