@@ -30,9 +30,20 @@ fn variable_row(v: &Variable) -> [String; 9] {
         v.kind.name().to_string(),
         start,
         v.unit.unwrap_or("").to_string(),
-        if range.is_empty() { "any finite value".to_string() } else { range },
+        unbounded_range(v.kind, range),
         full_description(v),
     ]
+}
+
+/// The "valid range" cell: the declared bounds, or what an unbounded
+/// variable of this type accepts (a Boolean is true or false, nothing more).
+fn unbounded_range(kind: Type, range: String) -> String {
+    match kind {
+        _ if !range.is_empty() => range,
+        Type::Boolean => "false or true".to_string(),
+        Type::Integer => "any integer".to_string(),
+        _ => "any finite value".to_string(),
+    }
 }
 
 /// A Markdown section listing a model's variables, for `docs/VARIABLES.md`.
@@ -96,4 +107,29 @@ pub fn index_html(spec: &ModelSpec) -> String {
     }
     out.push_str("</table>\n</body>\n</html>\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_boolean_is_documented_as_false_or_true() {
+        // A Boolean has no finite range: "any finite value" was wrong for it.
+        // The HTML and docs/VARIABLES.md both take their cells from variable_row.
+        let mut booleans = 0;
+        for spec in crate::registry() {
+            for v in spec.variables.iter().filter(|v| v.kind == Type::Boolean) {
+                booleans += 1;
+                let row = variable_row(v);
+                assert_eq!(row[7], "false or true", "{}.{}", spec.name, v.name);
+            }
+        }
+        assert!(booleans > 0, "no Boolean variable to check");
+        for spec in crate::registry() {
+            for v in spec.variables.iter().filter(|v| v.kind == Type::Real && v.range_text().is_empty()) {
+                assert_eq!(variable_row(v)[7], "any finite value", "{}.{}", spec.name, v.name);
+            }
+        }
+    }
 }
