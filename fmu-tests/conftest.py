@@ -442,4 +442,5 @@ def c_compiler() -> str:
         found = shutil.which(name)
         if found:
             return found
-    pytest.fail("no C compiler (cc, gcc or clang) on PATH: .ci/run installs gcc", pytrace=False)
+    pytest.fail("no C compiler (cc, gcc or clang) on PATH: scripts/install-system-packages installs gcc",
+                pytrace=False)

@@ -118,7 +118,7 @@ def test_compile_checks_catch_an_altered_signature(c_compiler, header, standard_
 def nm():
     found = shutil.which("nm")
     if not found:
-        pytest.fail("nm (binutils) not on PATH: .ci/run installs gcc, which brings it", pytrace=False)
+        pytest.fail("nm (binutils) not on PATH: scripts/install-system-packages installs it", pytrace=False)
     return found
 
 

@@ -15,7 +15,7 @@ CYCLES = 300
 
 def test_life_cycles_under_valgrind_leak_nothing_and_access_nothing_invalid():
     if shutil.which("valgrind") is None:
-        pytest.skip("valgrind is not installed (Debian: apt-get install valgrind); scripts/memcheck needs it")
+        pytest.skip("valgrind is not installed (scripts/install-system-packages installs it); scripts/memcheck needs it")
     run = subprocess.run(
         [str(REPO_ROOT / "scripts" / "memcheck"), str(CYCLES)],
         cwd=REPO_ROOT, capture_output=True, text=True, timeout=600,
