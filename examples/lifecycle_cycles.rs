@@ -85,7 +85,7 @@ fn cycle(n: usize, guids: &[CString]) {
         check("setup", fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
         check("enter", fmi2EnterInitializationMode(c), fmi2OK);
         let (parameter, value) = match spec.name {
-            "FlexibleJoint" => ("q1", 0.3),
+            "FlexibleJoint" => ("q1_0", 0.3),
             "Reference" => ("omega", 2.0),
             _ => ("Ts", 0.005),
         };

@@ -264,7 +264,7 @@ def test_sampled_controller_holds_its_outputs_between_samples(controller, extrac
     reference = make_slave(extract_fmu("Reference")).instantiate()
     sampled = make_slave(extract_fmu(controller)).instantiate()
     shadow = make_slave(extract_fmu(controller)).instantiate()
-    plant.initialize(**dict(zip(STATE, PAPER_X0)))
+    plant.initialize(**{f"{name}_0": value for name, value in zip(STATE, PAPER_X0)})
     reference.initialize()  # default: sin(0.5 t)
     sampled.initialize(Ts=Ts)
     shadow.initialize(Ts=0.0)

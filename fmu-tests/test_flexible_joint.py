@@ -22,6 +22,8 @@ STATES = ("q1", "dq1", "q2", "dq2")
 # Table 1 of the paper, written out here independently of the FMU.
 PAPER = dict(m=1.0, l=1.0, g=9.81, I=1.0, J=1.0, k=50.0)
 X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
+# The same initial state as the FMU's parameters q1_0..dq2_0.
+START = {f"{name}_0": value for name, value in X0.items()}
 
 
 def reference(t_eval, x0, p=PAPER, tau=0.0, tau_ext=0.0):
@@ -78,7 +80,7 @@ def test_declared_defaults_are_the_papers(plant):
 @pytest.fixture(scope="module")
 def free_run(plant_path):
     """10 s of free motion from X0, no torque."""
-    return simulate(plant_path, 10.0, **X0)
+    return simulate(plant_path, 10.0, **START)
 
 
 def test_free_motion_matches_the_reference(free_run, figures):
@@ -127,7 +129,7 @@ def measured_angular_frequency(t, y):
 def test_elastic_mode_frequency(plant_path, figures, parameters):
     # Without gravity the motion is linear: q1 - q2 oscillates at
     # sqrt(k (1/I + 1/J)) while the centre of momentum drifts uniformly.
-    t, x = simulate(plant_path, 10.0, g=0.0, q1=0.01, dq1=0.0, q2=0.0, dq2=0.0, **parameters)
+    t, x = simulate(plant_path, 10.0, g=0.0, q1_0=0.01, dq1_0=0.0, q2_0=0.0, dq2_0=0.0, **parameters)
     expected = np.sqrt(parameters["k"] * (1 / parameters["I"] + 1 / parameters["J"]))
     measured, n = measured_angular_frequency(t, x[:, 0] - x[:, 2])
     relative = abs(measured - expected) / expected
@@ -139,7 +141,7 @@ def test_elastic_mode_frequency(plant_path, figures, parameters):
 def test_frequency_measurement_detects_a_detuned_plant(plant_path):
     # Negative control: a 1 % stiffer spring is 0.5 % faster, which the
     # measurement must resolve far beyond the 1e-4 tolerance.
-    t, x = simulate(plant_path, 10.0, g=0.0, q1=0.01, k=50.5)
+    t, x = simulate(plant_path, 10.0, g=0.0, q1_0=0.01, k=50.5)
     measured, _ = measured_angular_frequency(t, x[:, 0] - x[:, 2])
     assert abs(measured - 10.0) / 10.0 > 4e-3
 
@@ -152,7 +154,7 @@ def run_slave(slave, steps, **values):
     """Initializes with X0 and `values`, then steps through `steps`,
     recording the host's times, the states and lastSuccessfulTime."""
     start_time = values.pop("start_time", 0.0)
-    slave.instantiate().initialize(start_time=start_time, **X0, **values)
+    slave.instantiate().initialize(start_time=start_time, **START, **values)
     times, states, last_successful = [slave.time], [slave.get(*STATES)], []
     for h in steps:
         slave.step(h)
@@ -187,7 +189,7 @@ def test_variable_steps_with_torques_changed_between_steps(plant, make_slave, fi
     # Zero-order hold: torques set at a communication point hold until the
     # next; the reference integrates each segment with that segment's torques,
     # chaining from its own state, so the error measured is the global one.
-    slave = make_slave(plant).instantiate().initialize(**X0)
+    slave = make_slave(plant).instantiate().initialize(**START)
     rng = np.random.default_rng(7)
     x_ref = dict(X0)
     worst = 0.0
@@ -226,7 +228,7 @@ def test_max_step_controls_the_error(plant, make_slave, figures):
 def test_energy_balance_with_torque(plant_path, figures, tau, tau_ext):
     # dE/dt = tau dq2 + tau_ext dq1, so with constant torques
     # E(t) - E(0) = tau (q2(t) - q2(0)) + tau_ext (q1(t) - q1(0)) exactly.
-    t, x = simulate(plant_path, 10.0, tau=tau, tau_ext=tau_ext, **X0)
+    t, x = simulate(plant_path, 10.0, tau=tau, tau_ext=tau_ext, **START)
     gained = energy(x) - energy(x[0])
     work = tau * (x[:, 2] - x[0, 2]) + tau_ext * (x[:, 0] - x[0, 0])
     scale = energy(x).max()

@@ -29,7 +29,8 @@ from fmpy.fmi2 import (
 )
 
 STATES = ("q1", "dq1", "q2", "dq2")
-X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
+# The initial state, as the plant's parameters q1_0..dq2_0.
+X0 = dict(q1_0=0.3, dq1_0=0.5, q2_0=0.3, dq2_0=0.5)
 H = 1e-3
 ERROR_CATEGORY = "logStatusError"
 
@@ -184,26 +185,46 @@ def test_illegal_call_order_is_refused_and_harmless(plant, make_slave, case):
     # and ends after one step at t = H from the start values.
     recover(slave)
     assert slave.fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(H, abs=1e-15)
-    assert slave.get1("q1") != X0["q1"]  # it moved
+    assert slave.get1("q1") != X0["q1_0"]  # it moved
 
 
-def test_setting_an_output_start_after_initialization_is_refused(ready, clean_run):
-    before = ready.get(*STATES)
-    logged = ready.refused(lambda: ready.set(q1=1.0))
-    logged.expect("fmi2SetReal", "q1", "step complete", status=fmi2Error)
-    assert ready.get(*STATES) == before, "the refused value was stored"
-    np.testing.assert_array_equal(steps(ready, 20), clean_run(20))
+def test_a_state_output_is_never_settable_and_the_refusal_names_its_parameter(plant, make_slave):
+    # q1..dq2 are computed (initial="calculated"); their initial values are
+    # the fixed parameters q1_0..dq2_0, and the refusal says so.
+    slave = make_slave(plant).instantiate()
+    phases = [
+        ("instantiated", lambda: slave.fmu.setupExperiment(startTime=0.0)),
+        ("initialization mode", lambda: slave.fmu.enterInitializationMode()),
+        ("step complete", lambda: slave.fmu.exitInitializationMode()),
+    ]
+    for state, enter in phases:
+        enter()
+        for name in STATES:
+            logged = slave.refused(lambda: slave.set(**{name: 1.0}))
+            record = logged.expect(
+                "fmi2SetReal", f"{name} is computed by the model and cannot be set",
+                f"its initial value is the parameter {name}_0", status=fmi2Error, category=ERROR_CATEGORY,
+            )
+        print(f"{state}: [{record.category}] {record.message}")
+    assert slave.get(*STATES) == [0.0] * 4, "a refused value was stored"
 
 
-def test_setting_an_output_start_before_initialization_ends_is_accepted(plant, make_slave):
-    # Positive control for the test above: q1's start is settable until then.
+def test_the_initial_state_parameters_give_the_state(plant, make_slave, clean_run):
     slave = make_slave(plant).instantiate()
     slave.fmu.setupExperiment(startTime=0.0)
     slave.fmu.enterInitializationMode()
-    slave.set(q1=0.25)
-    assert slave.get1("q1") == 0.25
+    slave.set(q1_0=0.25, dq2_0=-1.5)
+    # Readable in initialization mode already, as a host may read the
+    # initial outputs there; and the later value of a parameter counts.
+    assert slave.get(*STATES) == [0.25, 0.0, 0.0, -1.5]
+    slave.set(q1_0=0.3, dq1_0=0.5, q2_0=0.3, dq2_0=0.5)
+    assert slave.get(*STATES) == [0.3, 0.5, 0.3, 0.5]
     slave.fmu.exitInitializationMode()
-    assert slave.get1("q1") == 0.25
+    assert slave.get(*STATES) == [0.3, 0.5, 0.3, 0.5]
+    # Fixed parameters: refused once initialization is over, the run unchanged.
+    logged = slave.refused(lambda: slave.set(q1_0=1.0))
+    logged.expect("fmi2SetReal", "q1_0 can only be set before initialization ends", status=fmi2Error)
+    np.testing.assert_array_equal(steps(slave, 20), clean_run(20))
 
 
 # ---------------------------------------------------------------------------
@@ -575,7 +596,7 @@ slave = conftest.HostedSlave(fmu, instance_name=name)
 slave.instantiate()
 slave.refused(slave.fmu.doStep, 0.0, 1e-3)
 slave.refused(slave.fmu.setDebugLogging, True, [category])
-slave.initialize(q1=0.3)
+slave.initialize(q1_0=0.3)
 slave.step(1e-3)
 slave.refused(slave.fmu.getReal, [9999])
 stranger = conftest.HostedSlave(fmu, instance_name="stranger", guid=sys.argv[6])

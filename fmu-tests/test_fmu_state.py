@@ -24,7 +24,7 @@ from conftest import MODELS, OUTPUTS, HostedSlave
 H = 1e-3
 SAVE_AT = 5000  # steps of H: t = 5 s
 END_AT = 10000  # t = 10 s
-X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
+X0 = dict(q1_0=0.3, dq1_0=0.5, q2_0=0.3, dq2_0=0.5)  # the plant's initial state
 TS = 5e-3  # sample period of the sampled controllers
 
 # What drives each model's inputs (a function of time, so that a held sample

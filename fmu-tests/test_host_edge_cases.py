@@ -20,7 +20,7 @@ from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CoSimulation, fmi2False
 
 from conftest import MODELS, OUTPUTS, REPO_ROOT, ExtractedFMU, HostedSlave, recording_callbacks
 
-X0 = dict(q1=0.3, dq1=0.5, q2=0.3, dq2=0.5)
+X0 = dict(q1_0=0.3, dq1_0=0.5, q2_0=0.3, dq2_0=0.5)  # the plant's initial state
 
 
 def drive(slave: HostedSlave, steps: int, h: float = 1e-3) -> np.ndarray:
@@ -240,7 +240,7 @@ def test_getters_one_value_reference_at_a_time_equal_one_call_for_all(make_slave
 # Reset and a new run; terminate without a step
 
 OTHER_PARAMETERS = {
-    "FlexibleJoint": dict(q1=-0.2, dq1=0.1, k=80.0, m=1.3, max_step=5e-4),
+    "FlexibleJoint": dict(q1_0=-0.2, dq1_0=0.1, k=80.0, m=1.3, max_step=5e-4),
     "SynergeticController": dict(K=-20.0, T1=0.1, Ts=0.002, tau_max=4.0),
     "SlidingModeController": dict(alpha1=8.0, alpha2=12.0, alpha3=6.0, Gamma=500.0, Ts=0.002),
     "Reference": dict(omega=3.0, amplitude=0.2, phase=0.4),

@@ -1,5 +1,6 @@
-"""The closed loop in other FMI hosts: fmpy.ssp, libcosim and ecos from the
-SSP files, fmi-sim with the plant alone. Each host must give the
+"""The closed loop in other FMI hosts: fmpy.ssp, libcosim, ecos and
+OMSimulator from the SSP files as shipped (their own parameter bindings,
+nothing set by hand), fmi-sim with the plant alone. Each host must give the
 trajectories of our fmpy master run with the host's semantics (connection
 delay, connector start values) to the tolerance study/host_agreement.py
 states for it; docs/HOSTS.md shows the same measurements."""
@@ -19,7 +20,19 @@ from study.host_agreement import HOSTS, Case
 
 HOSTED = [h for h in HOSTS if h.run is not None]
 FMI_SIM = next(h for h in HOSTS if h.name == "fmi-sim")
+LIBCOSIM = next(h for h in HOSTS if h.name.startswith("libcosim"))
 FMI_SIM_MISSING = "fmi-sim is not installed: scripts/install-hosts builds it and scripts/test sets FMI_SIM"
+
+# Every host's measurement of every case, made once: later tests read the
+# hosts' logs from them.
+MEASURED: dict[tuple[str, str, str], host_agreement.Measurement] = {}
+
+
+def measurement_of(host, controller: str, case: str, cases) -> host_agreement.Measurement:
+    key = (host.name, controller, case)
+    if key not in MEASURED:
+        MEASURED[key] = host_agreement.measure(host, cases[(controller, case)])
+    return MEASURED[key]
 
 
 @pytest.fixture(scope="session")
@@ -41,7 +54,9 @@ def combinations() -> list:
 def test_host_gives_the_masters_trajectories_under_its_semantics(host, controller, case, cases, figures):
     if host is FMI_SIM and hosts.fmi_sim_executable() is None:
         pytest.skip(FMI_SIM_MISSING)
-    measured = host_agreement.measure(host, cases[(controller, case)])
+    if host.missing() is not None:
+        pytest.skip(host.missing())
+    measured = measurement_of(host, controller, case, cases)
     label = f"{host.name.split()[0]} {hosts.SSP_LABELS[controller]} {case}"
     figures.record(f"{label}: largest |state difference|", measured.state, host.state_tolerance, "rad")
     assert measured.state <= host.state_tolerance, measured.differences
@@ -54,15 +69,16 @@ def test_host_gives_the_masters_trajectories_under_its_semantics(host, controlle
         assert max(measured.undelayed.values()) > 1e3 * host.torque_tolerance, measured.undelayed
 
 
-def test_libcosim_takes_no_set_entry_for_an_output(cases):
-    """SSP 1.0 lets a parameter set give any initial="exact" variable, but
-    libcosim applies entries to parameters and inputs only: from the SSP
-    alone, the regulation case starts at rest instead of x0."""
-    case = cases[("SynergeticController", "regulation")]
-    alone = hosts.run_libcosim_from_ssp_alone(case.ssp).samples("q1")
-    master = case.master(**host_agreement.DELAYED).samples("q1")
-    assert abs(master[1] - 0.3) < 0.01, "x0 of the regulation case is q1 = 0.3"
-    assert abs(alone[1]) < 1e-3, f"q1(1 ms) = {alone[1]}: libcosim applied the plant's initial state after all"
+@pytest.mark.parametrize("controller, case", [(c, case) for c in host_agreement.SSP_CONTROLLERS for case in host_agreement.CASES])
+def test_libcosim_applies_every_entry_of_the_shipped_parameter_sets(controller, case, cases):
+    """libcosim applies set entries to parameters and inputs only, and
+    warns "Non-input causality" about any other (it did about the plant's
+    outputs q1..dq2 when they carried the initial state); the initial state
+    is now the parameters q1_0..dq2_0, so it warns about nothing, and the
+    run starts from the case's x0."""
+    run = measurement_of(LIBCOSIM, controller, case, cases)
+    assert "Non-input causality" not in run.log, run.log[-2000:]
+    assert "warning" not in run.log.lower(), run.log[-2000:]
 
 
 def with_foreign_guid(fmu: bytes) -> bytes:
@@ -96,7 +112,7 @@ REFUSALS = {
     # host: (how to run it on the bad SSP, what its report must say)
     "fmpy.ssp": (hosts.run_fmpy_ssp, "Failed to instantiate"),
     "libcosim": (hosts.run_libcosim, "Unable to create execution"),
-    "ecos": (hosts.run_ecos, "ecos did not apply regulation: plant.q1"),
+    "ecos": (hosts.run_ecos, "ecos did not apply regulation: plant.q1_0"),
 }
 
 
@@ -125,6 +141,8 @@ def test_the_hosts_document_shows_every_host_and_links_from_the_readme():
     for host in HOSTS:
         assert f"| {host.name} |" in generated, f"docs/HOSTS.md has no row of {host.name}: run python -m study.host_agreement"
     for host in HOSTED:
+        if f"Not measured with {host.name}:" in generated:
+            continue  # not installed where the document was generated; the line says why
         for controller in host_agreement.SSP_CONTROLLERS:
             for case in host_agreement.CASES:
                 assert f"| {host.name} | {controller} | {case} |" in generated

@@ -16,7 +16,7 @@ from lxml import etree
 from conftest import DIST  # conftest also puts the repository root, where `study` is, on sys.path
 from study import hosts
 from study.cases import CASES, COMMUNICATION_STEP
-from study.closed_loop import REFERENCE, STATE
+from study.closed_loop import INITIAL_STATE, REFERENCE, STATE
 
 # fmpy ships the SSP 1.0 schemas it validates with.
 SSD_SCHEMA = Path(fmpy.ssp.__file__).parent / "schema" / "SystemStructureDescription.xsd"
@@ -102,7 +102,7 @@ def test_the_parameter_set_and_the_experiment_are_the_papers_case(ssp):
     assert ssp_case.parameter_set == case_name
     assert (ssp_case.start_time, ssp_case.stop_time, ssp_case.step) == (0.0, case["stop_time"], 1e-3)
     values = {(p.component, p.name): p.value for p in ssp_case.parameters}
-    assert {name: values[("plant", name)] for name in STATE} == dict(zip(STATE, case["x0"]))
+    assert {name: values[("plant", name)] for name in INITIAL_STATE} == dict(zip(INITIAL_STATE, case["x0"]))
     reference = {name: value for (component, name), value in values.items() if component == "reference"}
     # The SSP may spell out defaults (phase, offset) that the case leaves out.
     assert {name: reference[name] for name in case["reference"]} == case["reference"]
@@ -110,3 +110,43 @@ def test_the_parameter_set_and_the_experiment_are_the_papers_case(ssp):
     defaults = {v.name: float(v.start) for v in description.modelVariables if v.start is not None}
     assert all(reference[name] == defaults[name] for name in reference.keys() - case["reference"].keys())
     assert not any(component == "controller" for component, _ in values), "the controllers keep the paper's defaults"
+
+
+def test_every_binding_is_a_parameter_or_an_input(ssp):
+    """What every host applies: libcosim takes set entries for parameters
+    and inputs only (it ignored, with a warning, the plant's initial state
+    when that was the start of its outputs)."""
+    _, _, path = ssp
+    causality = {}
+    for model in ("Reference", "SynergeticController", "SlidingModeController", "FlexibleJoint"):
+        description = read_model_description(str(DIST / f"{model}.fmu"))
+        causality[model] = {v.name: v.causality for v in description.modelVariables}
+    models = {c.name: Path(c.source).stem for c in read_ssd(str(path)).system.elements}
+    for p in hosts.read_ssp(path).parameters:
+        assert causality[models[p.component]][p.name] in ("parameter", "input"), f"{p.component}.{p.name}"
+
+
+OMS = hosts.NS["oms"]
+
+
+def test_the_system_carries_the_annotation_omsimulator_needs(ssp):
+    """OMSimulator derives the kind of a system only from its own vendor
+    annotation: without it, its import fails with "[NewSystem] internal
+    error" and aborts. The form is that of OMSimulator's schema (oms.xsd)
+    and of the SSD files it writes: in the system's ssd:Annotations (last
+    in ssd:System, after the connections), an ssc:Annotation of type
+    org.openmodelica holding oms:Annotations / oms:SimulationInformation /
+    oms:FixedStepMaster, its step the SSD's own."""
+    _, _, path = ssp
+    tree = ssd_tree(path)
+    assert tree.nsmap.get("oms") == OMS, "the oms prefix is bound on the root, to OMSimulator's schema namespace"
+    system = tree.find("ssd:System", hosts.NS)
+    children = [etree.QName(child).localname for child in system]
+    assert children[-2:] == ["Connections", "Annotations"], children
+    (annotation,) = system.findall("ssd:Annotations/ssc:Annotation", hosts.NS)
+    assert annotation.get("type") == "org.openmodelica"
+    (master,) = annotation.findall("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", hosts.NS)
+    assert master.get("description") == "oms-ma"
+    assert float(master.get("stepSize")) == hosts.read_ssp(path).step == COMMUNICATION_STEP
+    # oms.xsd makes relativeTolerance required; OMSimulator writes both.
+    assert float(master.get("relativeTolerance")) > 0 and float(master.get("absoluteTolerance")) > 0

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{154473e0-7824-786f-35fc-5f5ef733146a}" description="Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{e1dec9c2-4e89-ea6e-8849-e8c1c3d1cf7b}" description="Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -42,20 +42,20 @@
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
     <!-- Index 1 -->
-    <ScalarVariable name="q1" valueReference="0" description="Link angle q1 (x1); its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+    <ScalarVariable name="q1" valueReference="0" description="Link angle q1 (x1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- Index 2 -->
-    <ScalarVariable name="dq1" valueReference="1" description="Link angular velocity dq1/dt (x2); its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad/s" start="0"/>
+    <ScalarVariable name="dq1" valueReference="1" description="Link angular velocity dq1/dt (x2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- Index 3 -->
-    <ScalarVariable name="q2" valueReference="2" description="Motor angle q2 (x3); its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+    <ScalarVariable name="q2" valueReference="2" description="Motor angle q2 (x3)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- Index 4 -->
-    <ScalarVariable name="dq2" valueReference="3" description="Motor angular velocity dq2/dt (x4); its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad/s" start="0"/>
+    <ScalarVariable name="dq2" valueReference="3" description="Motor angular velocity dq2/dt (x4)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- Index 5 -->
     <ScalarVariable name="tau" valueReference="4" description="Motor torque applied to the motor shaft, held over each step" causality="input" variability="continuous">
@@ -93,6 +93,22 @@
     <ScalarVariable name="max_step" valueReference="12" description="Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this (valid: in (0, 1])" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s" displayUnit="ms" min="0" max="1" start="0.001"/>
     </ScalarVariable>
+    <!-- Index 14 -->
+    <ScalarVariable name="q1_0" valueReference="13" description="Initial link angle q1 at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- Index 15 -->
+    <ScalarVariable name="dq1_0" valueReference="14" description="Initial link angular velocity dq1 at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- Index 16 -->
+    <ScalarVariable name="q2_0" valueReference="15" description="Initial motor angle q2 at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- Index 17 -->
+    <ScalarVariable name="dq2_0" valueReference="16" description="Initial motor angular velocity dq2 at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -101,5 +117,11 @@
       <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
     </Outputs>
+    <InitialUnknowns>
+      <Unknown index="1"/>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+    </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -27,6 +27,17 @@ use zip::write::SimpleFileOptions;
 /// The MIME type SSP 1.0 gives FMUs whose binaries are shared libraries.
 const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 
+/// The namespace of the Open Simulation Platform's annotations (libcosim).
+const OSP_NAMESPACE: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+
+/// The namespace OMSimulator's schema (`oms.xsd`) and its own SSD files use
+/// for its annotations: the schema's address, as OMSimulator writes it.
+pub const OMS_NAMESPACE: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+
+/// The tolerances of OMSimulator's fixed-step master, its own defaults
+/// (the attributes are required; the master uses no error control).
+const OMS_TOLERANCE: &str = "0.0001";
+
 /// One FMU instance of the system.
 #[derive(Clone, Copy)]
 pub struct Component {
@@ -80,8 +91,10 @@ pub struct System {
     pub components: Vec<Component>,
     pub connections: Vec<Connection>,
     pub parameters: ParameterSet,
-    /// Start and stop time, and the fixed communication step written as
-    /// the OSP annotation that libcosim reads its step size from.
+    /// Start and stop time, and the fixed communication step, written as
+    /// two vendor annotations: OSP's, which libcosim reads its step size
+    /// from, and OpenModelica's, without which OMSimulator cannot tell what
+    /// kind of system it is loading.
     pub experiment: DefaultExperiment,
 }
 
@@ -191,7 +204,8 @@ pub fn system_structure_description(system: &System) -> String {
          xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\"\n    \
          xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\"\n    \
          xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\"\n    \
-         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\">",
+         xmlns:osp=\"{OSP_NAMESPACE}\"\n    \
+         xmlns:oms=\"{OMS_NAMESPACE}\">",
         name = escape(system.name),
         tool = GENERATION_TOOL,
     );
@@ -251,7 +265,17 @@ pub fn system_structure_description(system: &System) -> String {
             escape(c.to.variable)
         );
     }
-    out.push_str("    </ssd:Connections>\n  </ssd:System>\n");
+    out.push_str("    </ssd:Connections>\n");
+    // Annotations come last in an ssd:System (SSP 1.0's TSystem).
+    let _ = writeln!(
+        out,
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.openmodelica\">\n        <oms:Annotations>\n          \
+         <oms:SimulationInformation>\n            <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{}\" \
+         absoluteTolerance=\"{OMS_TOLERANCE}\" relativeTolerance=\"{OMS_TOLERANCE}\"/>\n          \
+         </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>",
+        format_number(system.experiment.step_size)
+    );
+    out.push_str("  </ssd:System>\n");
 
     let mut used_units: Vec<&units::Unit> = units::UNITS
         .iter()
@@ -326,10 +350,11 @@ mod tests {
 
     declare_variables! {
         enum Source {
-            Out = Variable::real("y", "an output").state_output(1.0).unit("rad"),
+            Out = Variable::real("y", "an output").state_output("y0").unit("rad"),
             Flag = Variable::boolean("on", "a Boolean output").computed_output(),
             Gain = Variable::real("gain", "a parameter").parameter(2.0).above(0.0),
             Mode = Variable::integer("mode", "a fixed parameter").parameter(0.0).fixed().min(0.0).max(2.0),
+            Start = Variable::real("y0", "the initial value of y").parameter(1.0).fixed(),
         }
     }
     declare_variables! {
@@ -370,7 +395,7 @@ mod tests {
                 name: "case",
                 description: "a case",
                 values: vec![
-                    ParameterValue { target: at("a", "y"), value: 0.5 },
+                    ParameterValue { target: at("a", "y0"), value: 0.5 },
                     ParameterValue { target: at("a", "mode"), value: 2.0 },
                     ParameterValue { target: at("b", "u"), value: -1.0 },
                 ],
@@ -390,13 +415,14 @@ mod tests {
             r#"<ssd:Connector name="on" kind="output"><ssc:Boolean/></ssd:Connector>"#,
             r#"<ssd:Connector name="u" kind="input"><ssc:Real unit="rad"/></ssd:Connector>"#,
             r#"<ssv:ParameterSet version="1.0" name="case" description="a case">"#,
-            r#"<ssv:Parameter name="y"><ssv:Real value="0.5"/></ssv:Parameter>"#,
+            r#"<ssv:Parameter name="y0"><ssv:Real value="0.5"/></ssv:Parameter>"#,
             r#"<ssv:Parameter name="mode"><ssv:Integer value="2"/></ssv:Parameter>"#,
             r#"<ssv:Parameter name="u"><ssv:Real value="-1"/></ssv:Parameter>"#,
             r#"<ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>"#,
             r#"<ssc:Unit name="rad"><ssc:BaseUnit rad="1"/></ssc:Unit>"#,
             r#"<ssd:DefaultExperiment startTime="0" stopTime="2">"#,
             r#"<osp:FixedStepAlgorithm baseStepSize="0.001"/>"#,
+            r#"<oms:FixedStepMaster description="oms-ma" stepSize="0.001" absoluteTolerance="0.0001" relativeTolerance="0.0001"/>"#,
         ] {
             assert!(ssd.contains(fragment), "missing {fragment} in\n{ssd}");
         }
@@ -428,7 +454,12 @@ mod tests {
             |s| s.parameters.values[0].target = at("b", "z"),
             "neither an input nor a variable with initial=\"exact\"",
         );
-        refused(|s| s.parameters.values.push(s.parameters.values[0]), "a.y is given twice");
+        refused(|s| s.parameters.values.push(s.parameters.values[0]), "a.y0 is given twice");
+        // A state output is computed: its initial value is a parameter's.
+        refused(
+            |s| s.parameters.values[0].target = at("a", "y"),
+            "neither an input nor a variable with initial=\"exact\"",
+        );
         refused(|s| s.parameters.values[1].value = 3.0, "mode = 3 is invalid");
         refused(|s| s.experiment.step_size = 0.0, "positive step");
     }

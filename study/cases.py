@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from study import hosts
-from study.closed_loop import DIST, STATE, Scenario
+from study.closed_loop import DIST, INITIAL_STATE, Scenario
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def _cases_from_the_ssp_files() -> tuple[dict[str, Case], float]:
             p.name: int(p.value) if p.kind == "Integer" else p.value for p in ssp.parameters if p.component == "reference"
         }
         cases[ssp.parameter_set] = Case(
-            stop_time=ssp.stop_time, x0=tuple(plant[name] for name in STATE), reference=reference
+            stop_time=ssp.stop_time, x0=tuple(plant[name] for name in INITIAL_STATE), reference=reference
         )
         steps.add(ssp.step)
     (step,) = steps

@@ -27,6 +27,8 @@ REPO = Path(__file__).resolve().parent.parent
 DIST = REPO / "dist"
 
 STATE = ["q1", "dq1", "q2", "dq2"]
+# The plant's fixed parameters that set its initial state, in STATE's order.
+INITIAL_STATE = [f"{name}_0" for name in STATE]
 REFERENCE = ["xd", "dxd", "d2xd", "d3xd", "d4xd"]
 CONTROLLER_OUTPUTS = {
     "SynergeticController": ["tau", "tau_cmd", "psi3", "psi2", "s1"],
@@ -80,7 +82,7 @@ class Scenario:
     controller: str  # "SynergeticController" or "SlidingModeController"
     stop_time: float
     step: float = 1e-3
-    x0: tuple = (0.0, 0.0, 0.0, 0.0)
+    x0: tuple = (0.0, 0.0, 0.0, 0.0)  # q1, dq1, q2, dq2 at t = 0: the plant's q1_0..dq2_0
     reference: dict = field(default_factory=lambda: {"shape": 0, "value": 0.0})
     controller_parameters: dict = field(default_factory=dict)
     plant_parameters: dict = field(default_factory=dict)
@@ -111,7 +113,7 @@ def run(
             c.slave.setupExperiment(startTime=0.0)
         reference.set(scenario.reference)
         controller.set(scenario.controller_parameters)
-        plant.set({**dict(zip(STATE, scenario.x0)), **scenario.plant_parameters})
+        plant.set({**dict(zip(INITIAL_STATE, scenario.x0)), **scenario.plant_parameters})
         for c in components:
             c.slave.enterInitializationMode()
         for c in components:

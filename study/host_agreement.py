@@ -85,6 +85,19 @@ def _fmi_sim_version() -> str:
     return found.group(1) if found else "unknown"
 
 
+def _omsimulator_version() -> str:
+    try:
+        return importlib.metadata.version("OMSimulator")
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+OMSIMULATOR_MISSING = (
+    "OMSimulator is not installed: its PyPI releases fetch their binaries from OpenModelica's server at install "
+    "time, which a machine that reaches only the package registries cannot"
+)
+
+
 def _run_fmi_sim(case: Case) -> Trajectory:
     # The plant alone, on the torques our master applied.
     s = case.scenario
@@ -106,6 +119,8 @@ class Host:
     state_tolerance: float
     torque_tolerance: float
     run: Callable[[Case], Trajectory] | None  # None: the reference itself
+    # why the host cannot run here, or None when it can
+    missing: Callable[[], str | None] = lambda: None
 
 
 HOSTS = [
@@ -127,8 +142,9 @@ HOSTS = [
         "the previous connector's source)",
         "adds h up (t = 10 s is passed after 10001 additions); row k holds the values after step k",
         "as fmpy's FMU2Slave",
-        "ignores the SSD's bindings: takes a parameter_set argument with names `component.variable`; "
-        "Boolean values would all read true",
+        "ignores the SSD's bindings: takes a parameter_set argument with names `component.variable` "
+        "(`study.hosts.simulate_ssp_as_shipped` reads the bindings and passes them); Boolean values would all "
+        "read true",
         DELAYED_FROM_ZERO, 1e-9, 1e-8, lambda case: hosts.run_fmpy_ssp(case.ssp),
     ),
     Host(
@@ -140,8 +156,8 @@ HOSTS = [
         "an ulp or so",
         "FMI Library's; our messages appear in libcosim's log at their level",
         "the first ParameterSet of each component (no API to choose by name); applies entries to parameters and "
-        "inputs only and warns about the rest although SSP 1.0 allows any initial=\"exact\" variable: the plant's "
-        "initial state goes in through `real_initial_value`",
+        "inputs only and warns about the rest (`Non-input causality`), although SSP 1.0 allows any "
+        "initial=\"exact\" variable: so the plant's initial state is the parameters q1_0..dq2_0",
         DELAYED, 1e-9, 1e-8, lambda case: hosts.run_libcosim(case.ssp),
     ),
     Host(
@@ -157,6 +173,18 @@ HOSTS = [
         DELAYED, 1e-9, 1e-8, lambda case: hosts.run_ecos(case.ssp),
     ),
     Host(
+        "OMSimulator", _omsimulator_version,
+        "the closed loop, from the SSP (in a child process)",
+        "its fixed-step master (`oms-ma`, from the SSD's OpenModelica annotation): assumed as libcosim's "
+        "(one step late)",
+        "t = n h (fixed-step master)",
+        "OMSimulator's (FMI Library)",
+        "the SSD's ParameterBindings; it finds the system's kind only in its own annotation "
+        "(`org.openmodelica`, `oms:SimulationInformation`): without it the import aborts",
+        DELAYED, 1e-9, 1e-8, lambda case: hosts.run_omsimulator(case.ssp),
+        missing=lambda: None if hosts.omsimulator_installed() else OMSIMULATOR_MISSING,
+    ),
+    Host(
         "fmi-sim", _fmi_sim_version,
         "the plant FMU alone, driven by a CSV of the master's torques",
         "sets the input (linearly interpolated in the file; exact at its points) before each step",
@@ -165,6 +193,7 @@ HOSTS = [
         "no stepFinished; loggingOn true",
         "none: start values by `--init-values name=value`, set before fmi2SetupExperiment",
         UNDELAYED, 1e-12, 0.0, _run_fmi_sim,
+        missing=lambda: None if hosts.fmi_sim_executable() is not None else "fmi-sim is not installed",
     ),
 ]
 
@@ -176,6 +205,7 @@ class Measurement:
     case: str
     differences: dict[str, float]  # largest |host - master with the host's semantics|, per signal
     undelayed: dict[str, float]  # the same against the undelayed master
+    log: str = ""  # what the host printed, if it ran in a child process
 
     @property
     def state(self) -> float:
@@ -193,7 +223,7 @@ def measure(host: Host, case: Case) -> Measurement:
     trajectory = host.run(case)
     differences = hosts.largest_differences(trajectory, case.master(**host.master))
     undelayed = hosts.largest_differences(trajectory, case.master())
-    return Measurement(host, case.controller, case.case, differences, undelayed)
+    return Measurement(host, case.controller, case.case, differences, undelayed, trajectory.log)
 
 
 def all_cases() -> list[Case]:
@@ -204,7 +234,11 @@ def _number(x: float | None) -> str:
     return "—" if x is None else ("0" if x == 0 else f"{x:.1e}")
 
 
-def render(measurements: list[Measurement]) -> str:
+def not_measured_line(host: Host, reason: str) -> str:
+    return f"Not measured with {host.name}: {reason}."
+
+
+def render(measurements: list[Measurement], not_measured: dict[str, str] | None = None) -> str:
     lines = [
         BEGIN, "",
         "### What each host does differently", "",
@@ -230,14 +264,17 @@ def render(measurements: list[Measurement]) -> str:
             f"| {m.host.name} | {m.controller} | {m.case} | {master_label(m.host.master)} | {_number(m.state)} | "
             f"{_number(m.torque)} | {tolerance} | {_number(max(m.undelayed.values())) if m.host.master else '—'} |"
         )
+    for h in HOSTS:
+        if h.name in (not_measured or {}):
+            lines += ["", not_measured_line(h, not_measured[h.name])]
     lines += ["", END]
     return "\n".join(lines)
 
 
-def write_document(measurements: list[Measurement]) -> None:
+def write_document(measurements: list[Measurement], not_measured: dict[str, str]) -> None:
     text = DOCUMENT.read_text()
     start, end = text.index(BEGIN), text.index(END) + len(END)
-    DOCUMENT.write_text(text[:start] + render(measurements) + text[end:])
+    DOCUMENT.write_text(text[:start] + render(measurements, not_measured) + text[end:])
 
 
 def main() -> int:
@@ -245,11 +282,15 @@ def main() -> int:
         # As scripts/test does: install-hosts builds fmi-sim once and says where.
         found = subprocess.run([str(REPO / "scripts" / "install-hosts")], capture_output=True, text=True, check=True)
         os.environ["FMI_SIM"] = found.stdout.strip()
-    measurements = [measure(host, case) for case in all_cases() for host in HOSTS if host.run is not None]
-    write_document(measurements)
+    runnable = [host for host in HOSTS if host.run is not None and host.missing() is None]
+    not_measured = {host.name: host.missing() for host in HOSTS if host.run is not None and host not in runnable}
+    measurements = [measure(host, case) for case in all_cases() for host in runnable]
+    write_document(measurements, not_measured)
     failed = [m for m in measurements if not m.within_tolerance()]
     for m in failed:
         print(f"{m.host.name} {m.controller} {m.case}: beyond tolerance: {m.differences}", file=sys.stderr)
+    for name, reason in not_measured.items():
+        print(f"{name}: not measured: {reason}", file=sys.stderr)
     print(f"wrote {DOCUMENT.relative_to(REPO)}: {len(measurements)} measurements, {len(failed)} beyond tolerance")
     return 1 if failed else 0
 

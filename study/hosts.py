@@ -3,13 +3,15 @@ and FMUs in dist/, each returned on the communication grid t = n h so that
 any two runs can be compared sample by sample.
 
 - fmpy: `study.closed_loop.run` over FMU2Slave, and `fmpy.ssp.simulate_ssp`;
-- libcosim (libcosimpy) and ecos (ecospy), from the SSP, each in a fresh
-  Python process: libcosim aborts the process when an FMU fails to
-  instantiate, and a test must report that rather than die with it;
+- libcosim (libcosimpy), ecos (ecospy) and OMSimulator, from the SSP, each
+  in a fresh Python process: libcosim aborts the process when an FMU fails
+  to instantiate, OMSimulator when it cannot make sense of an SSD, and a
+  test must report that rather than die with it;
 - fmi-sim (crates.io), the plant alone, driven by a CSV file of torques.
 
-`python -m study.hosts libcosim|ecos <ssp> <out.npz>` is the entry point of
-those child processes.
+`python -m study.hosts libcosim|ecos|omsimulator <ssp> <out.npz>` is the
+entry point of those child processes. `simulate_ssp_as_shipped` runs an SSP
+in fmpy with its own parameter bindings.
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from study.closed_loop import DIST, REPO, STATE
+from study.closed_loop import DIST, INITIAL_STATE, REPO, STATE
 
 # The signals every host's run is compared on: the plant state and the
 # torque the controller computed at each communication point.
@@ -41,6 +43,7 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
 }
 
 
@@ -52,6 +55,7 @@ class Trajectory:
     host: str
     step: float
     signals: dict[str, tuple[np.ndarray, np.ndarray]]
+    log: str = ""  # what a host run in a child process printed
 
     def samples(self, name: str) -> dict[int, float]:
         points, values = self.signals[name]
@@ -93,6 +97,7 @@ class Parameter:
 @dataclass
 class SspCase:
     path: Path
+    system: str  # the name of the SSD's top-level system
     parameter_set: str
     start_time: float
     stop_time: float
@@ -128,7 +133,7 @@ def read_ssp(path: Path) -> SspCase:
                 parameters.append(Parameter(component.get("name"), p.get("name"), kind, value))
     (name,) = names  # one set per file: see src/ssp.rs
     return SspCase(
-        path, name, float(experiment.get("startTime")), float(experiment.get("stopTime")),
+        path, root.find("ssd:System", NS).get("name"), name, float(experiment.get("startTime")), float(experiment.get("stopTime")),
         float(step.get("baseStepSize")), parameters,
     )
 
@@ -137,29 +142,39 @@ def read_ssp(path: Path) -> SspCase:
 # fmpy.ssp
 
 
-def run_fmpy_ssp(path: Path) -> Trajectory:
-    """fmpy.ssp.simulate_ssp on the SSP. It does not apply the SSD's
-    parameter bindings itself: they are passed as `parameter_set`, with
-    names qualified by the component. Its connectors start at 0.0; each
-    step it sets a component's inputs, steps it and reads its outputs,
-    and exchanges values once every component has stepped. Row k is
-    labelled t_k but holds the outputs read after the step, so the plant
-    state there is that of t_(k+1) while the torque is the one computed
-    from the inputs of t_k."""
+def simulate_ssp_as_shipped(path: Path | str, **options):
+    """Runs the SSP in fmpy with its own parameter bindings, in one call:
+    `fmpy.ssp.simulate_ssp` applies only the parameter set its caller
+    passes and ignores the SSD's bindings, so they are read from the SSD
+    and passed, each named `component.variable`. Start and stop time come
+    from the SSD's DefaultExperiment and the step from its fixed-step
+    annotation; `options` go to `simulate_ssp` and override those. Returns
+    fmpy's result (a structured array: "time", "plant.q1", ...)."""
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import Parameter as FmpyParameter, ParameterSet as FmpyParameterSet
 
-    case = read_ssp(path)
-    qualified = FmpyParameterSet(
+    case = read_ssp(Path(path))
+    bindings = FmpyParameterSet(
         name=case.parameter_set,
         parameters=[
             FmpyParameter(name=f"{p.component}.{p.name}", type=p.kind, value=_fmpy_literal(p))
             for p in case.parameters
         ],
     )
-    rows = simulate_ssp(
-        str(path), start_time=case.start_time, stop_time=case.stop_time, step_size=case.step, parameter_set=qualified
-    )
+    arguments = {"start_time": case.start_time, "stop_time": case.stop_time, "step_size": case.step}
+    return simulate_ssp(str(path), parameter_set=bindings, **{**arguments, **options})
+
+
+def run_fmpy_ssp(path: Path) -> Trajectory:
+    """fmpy.ssp.simulate_ssp on the SSP, with its bindings
+    (`simulate_ssp_as_shipped`). Its connectors start at 0.0; each
+    step it sets a component's inputs, steps it and reads its outputs,
+    and exchanges values once every component has stepped. Row k is
+    labelled t_k but holds the outputs read after the step, so the plant
+    state there is that of t_(k+1) while the torque is the one computed
+    from the inputs of t_k."""
+    case = read_ssp(path)
+    rows = simulate_ssp_as_shipped(path)
     # simulate_ssp adds up its time; a last row can fall past the stop.
     rows = rows[: case.steps]
     k = np.arange(len(rows))
@@ -198,7 +213,8 @@ def _run_child(host: str, path: Path) -> Trajectory:
             raise HostFailed(f"{host} on {path.name} ended with {how}:\n{tail}")
         data = np.load(out)
         step = float(data["step"])
-        return Trajectory(host, step, {name: (data[f"{name}_n"], data[name]) for name in SIGNALS})
+        signals = {name: (data[f"{name}_n"], data[name]) for name in SIGNALS}
+        return Trajectory(host, step, signals, log=child.stdout + child.stderr)
 
 
 def run_libcosim(path: Path) -> Trajectory:
@@ -209,27 +225,32 @@ def run_ecos(path: Path) -> Trajectory:
     return _run_child("ecos", path)
 
 
-def run_libcosim_from_ssp_alone(path: Path) -> Trajectory:
-    """libcosim with only what it takes from the SSP itself (no initial
-    values through its API): shows which set entries it ignores."""
-    return _run_child("libcosim-ssp-only", path)
+def run_omsimulator(path: Path) -> Trajectory:
+    return _run_child("omsimulator", path)
 
 
-def _libcosim_child(path: Path, apply_initial_state: bool = True) -> dict[str, np.ndarray]:
+def omsimulator_installed() -> bool:
+    """Whether the OMSimulator Python package can be imported here. Its
+    PyPI releases fetch their binaries from OpenModelica's own server when
+    they are installed, so on a machine that reaches only the package
+    registries they do not install."""
+    import importlib.util
+
+    return importlib.util.find_spec("OMSimulator") is not None
+
+
+def _libcosim_child(path: Path) -> dict[str, np.ndarray]:
     """libcosim loads the SSP itself: components, connections, the first
-    parameter set of each component and the step of the OSP annotation.
-    It applies set entries only to parameters and inputs and warns about
-    the rest, although SSP 1.0 allows any initial="exact" variable: the
-    plant's initial state (start values of its outputs q1..dq2) is
-    therefore set through the initial-value API, from the same set.
+    parameter set of each component (it applies entries to parameters and
+    inputs, and warns about any other) and the step of the OSP annotation.
     Like ecos and fmpy.ssp it steps every FMU before it exchanges values,
-    so the plant receives the controller's torque one step late."""
-    from libcosimpy.CosimEnums import CosimVariableCausality
+    so the plant receives the controller's torque one step late. Its
+    warnings go to the child's output, which the caller keeps."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
-    log_output_level(CosimLogLevel.ERROR)
+    log_output_level(CosimLogLevel.WARNING)
     case = read_ssp(path)
     execution = CosimExecution.from_ssp_file(str(path))
     observer = CosimObserver.create_last_value()
@@ -238,10 +259,6 @@ def _libcosim_child(path: Path, apply_initial_state: bool = True) -> dict[str, n
     variables = {
         name: {v.name.decode(): v for v in execution.slave_variables(i)} for name, i in index.items()
     }
-    for p in case.parameters if apply_initial_state else []:
-        if p.component == PLANT and variables[PLANT][p.name].causality == CosimVariableCausality.OUTPUT.value:
-            ok = execution.real_initial_value(index[PLANT], variables[PLANT][p.name].reference, p.value)
-            assert ok, f"libcosim refused the initial value of {p.component}.{p.name}"
     state_refs = [variables[PLANT][name].reference for name in STATE]
     tau_ref = [variables[CONTROLLER]["tau"].reference]
     states, torques = np.empty((case.steps, len(STATE))), np.empty(case.steps)
@@ -257,7 +274,7 @@ def _libcosim_child(path: Path, apply_initial_state: bool = True) -> dict[str, n
 
 def _ecos_child(path: Path) -> dict[str, np.ndarray]:
     """ecos loads the SSP and applies the parameter set it is told by name
-    (to any variable, the plant's state included), in initialization mode.
+    (to any variable), in initialization mode.
     It takes the step from its caller, adds it up to count time, and after
     each step exchanges values and reads the outputs again, so the torque
     read at t_(k+1) is computed from the inputs of t_(k+1)."""
@@ -293,6 +310,48 @@ def _ecos_child(path: Path) -> dict[str, np.ndarray]:
     return {"step": case.step, **_columns(k, states, k, torques)}
 
 
+def _omsimulator_child(path: Path) -> dict[str, np.ndarray]:
+    """OMSimulator imports the SSP itself: components, connections, the
+    parameter bindings, and the kind of system and its fixed-step master
+    from the SSD's OpenModelica annotation (without which its import fails
+    with "[NewSystem] internal error" and aborts the process). Variables
+    are named model.system.component.variable; the model is what
+    importFile returns."""
+    from OMSimulator import OMSimulator
+
+    case = read_ssp(path)
+    with tempfile.TemporaryDirectory(prefix="flexjoint-oms-") as directory:
+        oms = OMSimulator()
+        oms.setTempDirectory(directory)
+        oms.setWorkingDirectory(directory)
+        model, status = oms.importFile(str(path))
+        if status != oms.status_ok:
+            raise RuntimeError(f"OMSimulator could not import {path.name} (status {status})")
+        cref = f"{model}.{case.system}"
+        for call in (lambda: oms.setResultFile(model, ""), lambda: oms.setStopTime(model, case.stop_time),
+                     lambda: oms.instantiate(model), lambda: oms.initialize(model)):
+            status = call()
+            if status != oms.status_ok:
+                raise RuntimeError(f"OMSimulator failed on {path.name} (status {status})")
+
+        def read(component: str, name: str) -> float:
+            value, status = oms.getReal(f"{cref}.{component}.{name}")
+            if status != oms.status_ok:
+                raise RuntimeError(f"OMSimulator cannot read {component}.{name} (status {status})")
+            return value
+
+        states, torques = np.empty((case.steps + 1, len(STATE))), np.empty(case.steps + 1)
+        for k in range(case.steps + 1):
+            if k > 0 and oms.doStep(model) != oms.status_ok:
+                raise RuntimeError(f"OMSimulator step {k} failed")
+            states[k] = [read(PLANT, name) for name in STATE]
+            torques[k] = read(CONTROLLER, "tau")
+        oms.terminate(model)
+        oms.delete(model)
+    k = np.arange(case.steps + 1)
+    return {"step": case.step, **_columns(k, states, k, torques)}
+
+
 def _columns(state_points, states, torque_points, torques) -> dict[str, np.ndarray]:
     columns = {f"{name}_n": state_points for name in STATE}
     columns.update({name: states[:, i] for i, name in enumerate(STATE)})
@@ -312,8 +371,9 @@ def fmi_sim_executable() -> Path | None:
 
 def run_fmi_sim(torque: Trajectory, x0: tuple, stop_time: float, fmu: Path = DIST / "FlexibleJoint.fmu") -> Trajectory:
     """The FlexibleJoint FMU in fmi-sim, driven by the torques of `torque`
-    (its "tau" signal) from a CSV input file, starting from x0. fmi-sim
-    sets inputs and start values before fmi2SetupExperiment, counts time
+    (its "tau" signal) from a CSV input file, starting from x0 (its
+    parameters q1_0..dq2_0). fmi-sim sets inputs and start values before
+    fmi2SetupExperiment, counts time
     as start + n h, and applies an input linearly interpolated at each
     communication point (at the points of the file: its values)."""
     executable = fmi_sim_executable()
@@ -327,7 +387,9 @@ def run_fmi_sim(torque: Trajectory, x0: tuple, stop_time: float, fmu: Path = DIS
             writer = csv.writer(f)
             writer.writerow(["time", "tau"])
             writer.writerows((repr(n * h), repr(float(v))) for n, v in zip(points.tolist(), values))
-        initial = [arg for name, value in zip(STATE, x0) for arg in ("--init-values", f"{name}={float(value)!r}")]
+        initial = [
+            arg for name, value in zip(INITIAL_STATE, x0) for arg in ("--init-values", f"{name}={float(value)!r}")
+        ]
         command = [
             str(executable), "--model", str(fmu), "-i", str(inputs), "-o", str(outputs),
             "co-simulation", "-s", "0", "-f", repr(stop_time), "--output-interval", repr(h), *initial,
@@ -346,7 +408,7 @@ if __name__ == "__main__":
     host, ssp, out = sys.argv[1:]
     child = {
         "libcosim": _libcosim_child,
-        "libcosim-ssp-only": lambda path: _libcosim_child(path, apply_initial_state=False),
         "ecos": _ecos_child,
+        "omsimulator": _omsimulator_child,
     }[host]
     np.savez(out, **child(Path(ssp)))

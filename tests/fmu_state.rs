@@ -70,8 +70,8 @@ fn fmu_states_the_host_did_not_free_are_freed_with_the_instance() {
 fn an_fmu_state_of_another_instance_is_refused_and_changes_nothing() {
     let mut a = Fmu::new("FlexibleJoint");
     let mut b = Fmu::new("FlexibleJoint");
-    a.initialize(0.0, &[("q1", 0.3)]);
-    b.initialize(0.0, &[("q1", -0.3)]);
+    a.initialize(0.0, &[("q1_0", 0.3)]);
+    b.initialize(0.0, &[("q1_0", -0.3)]);
     let mut state_of_a: fmi2FMUstate = ptr::null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(a.c, &mut state_of_a) }, fmi2OK);
     let before = b.snapshot().unwrap();
@@ -108,7 +108,7 @@ fn an_fmu_state_of_another_instance_is_refused_and_changes_nothing() {
 #[test]
 fn forged_bytes_with_a_correct_checksum_are_refused() {
     let mut fmu = Fmu::new("FlexibleJoint");
-    fmu.initialize(0.0, &[("q1", 0.3)]);
+    fmu.initialize(0.0, &[("q1_0", 0.3)]);
     assert_eq!(fmu.step(0.001), fmi2OK);
     let genuine = fmu.snapshot().unwrap();
     let at = state_offset(&genuine);

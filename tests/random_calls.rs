@@ -245,6 +245,17 @@ fn settable(v: &Variable, state: InstanceState) -> bool {
     }
 }
 
+/// Initialization gives each state output (the plant's q1..dq2) the value
+/// of the parameter it starts from (q1_0..dq2_0).
+fn start_state_outputs(spec: &ModelSpec, values: &mut [f64]) {
+    for v in spec.variables {
+        if let Some(name) = v.initial_value_from {
+            let parameter = spec.variables.iter().find(|p| p.name == name).expect("declared");
+            values[v.value_reference as usize] = values[parameter.value_reference as usize];
+        }
+    }
+}
+
 /// Parameters valid together: of these models only the sliding mode
 /// controller has a condition no single range states (Routh-Hurwitz).
 fn consistent(model: &str, values: &[f64]) -> bool {
@@ -261,7 +272,8 @@ fn consistent(model: &str, values: &[f64]) -> bool {
 /// and for the plant's inputs and states one that makes the step
 /// non-finite.
 fn value_pool(model: &str, v: &Variable) -> Vec<f64> {
-    let plant_state = model == "FlexibleJoint" && ["tau", "tau_ext", "q1", "dq1", "q2", "dq2"].contains(&v.name);
+    let plant_state =
+        model == "FlexibleJoint" && ["tau", "tau_ext", "q1_0", "dq1_0", "q2_0", "dq2_0"].contains(&v.name);
     match v.kind {
         Type::Integer => vec![0.0, 1.0, 2.0, 3.0, -1.0, i32::MIN as f64],
         Type::Boolean => vec![0.0, 1.0, 2.0],
@@ -549,6 +561,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             };
             if want == fmi2OK {
                 slot.predicted.state = S::StepComplete;
+                start_state_outputs(spec, &mut slot.predicted.values);
             }
             ("fmi2ExitInitializationMode", unsafe { fmi2ExitInitializationMode(c) }, want)
         }

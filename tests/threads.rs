@@ -32,7 +32,7 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
     let mut fmu = Fmu::named(model, &format!("{model} #{index}"));
     let k = index as f64;
     let parameters: Vec<(&str, f64)> = match model {
-        "FlexibleJoint" => vec![("q1", 0.1 * k), ("dq1", 0.5), ("k", 40.0 + k), ("m", 1.0 + 0.1 * k)],
+        "FlexibleJoint" => vec![("q1_0", 0.1 * k), ("dq1_0", 0.5), ("k", 40.0 + k), ("m", 1.0 + 0.1 * k)],
         "SynergeticController" | "SlidingModeController" => {
             vec![("Ts", if index.is_multiple_of(2) { 0.0 } else { 0.005 }), ("tau_max", 5.0 + k)]
         }

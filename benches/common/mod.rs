@@ -328,6 +328,8 @@ impl Law {
 }
 
 pub const STATE: [&str; 4] = ["q1", "dq1", "q2", "dq2"];
+/// The plant's parameters of its initial state, in the order of STATE.
+pub const INITIAL_STATE: [&str; 4] = ["q1_0", "dq1_0", "q2_0", "dq2_0"];
 pub const REFERENCE: [&str; 5] = ["xd", "dxd", "d2xd", "d3xd", "d4xd"];
 /// The paper's initial state, also the regulation case's.
 pub const X0: State = [0.3, 0.5, 0.3, 0.5];
@@ -378,7 +380,7 @@ impl Scenario {
 pub fn plant(fmi: &'static Fmi, max_step: f64) -> Slave {
     let plant = Slave::instantiate(fmi, spec("FlexibleJoint"), c"plant");
     plant.setup_experiment(0.0);
-    for (name, value) in STATE.iter().zip(X0) {
+    for (name, value) in INITIAL_STATE.iter().zip(X0) {
         plant.set(name, value);
     }
     plant.set("max_step", max_step);
@@ -457,7 +459,7 @@ impl ClosedLoop {
                 reference.set("omega", omega);
             }
         }
-        for (name, value) in STATE.iter().zip(scenario.x0) {
+        for (name, value) in INITIAL_STATE.iter().zip(scenario.x0) {
             plant.set(name, value);
         }
         for s in [&reference, &controller, &plant] {

@@ -16,6 +16,7 @@ const COLUMNS: [&str; 9] =
 
 fn variable_row(v: &Variable) -> [String; 9] {
     let start = match (v.start, v.kind) {
+        (None, _) if v.initial_value_from.is_some() => format!("from {}", v.initial_value_from.unwrap_or_default()),
         (None, _) => "computed".to_string(),
         (Some(s), Type::Boolean) => (if s != 0.0 { "true" } else { "false" }).to_string(),
         (Some(s), _) => format_number(s),

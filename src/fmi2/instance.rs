@@ -269,6 +269,7 @@ impl Instance {
         if let Err(message) = self.model.validate(&self.values) {
             return self.error(Function::ExitInitializationMode, &message);
         }
+        self.spec.start_state_outputs(&mut self.values);
         self.model.initialize(&mut self.values, self.time);
         self.outputs_stale = true;
         self.state = InstanceState::StepComplete;
@@ -332,6 +333,9 @@ impl Instance {
 
     fn refresh_outputs(&mut self) {
         if self.outputs_stale {
+            if self.state == InstanceState::InitializationMode {
+                self.spec.start_state_outputs(&mut self.values);
+            }
             self.model.update_outputs(&mut self.values, self.time);
             self.outputs_stale = false;
         }
@@ -375,7 +379,12 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn refuse_setting(&self, function: Function, variable: &Variable) -> fmi2Status {
-        let reason = if variable.initial == Some(Initial::Calculated) {
+        let reason = if let Some(parameter) = variable.initial_value_from {
+            format!(
+                "{} is computed by the model and cannot be set; its initial value is the parameter {parameter}",
+                variable.name
+            )
+        } else if variable.initial == Some(Initial::Calculated) {
             format!("{} is computed by the model and cannot be set", variable.name)
         } else {
             format!("{} can only be set before initialization ends (state is {})", variable.name, self.state.name())
@@ -511,7 +520,7 @@ impl Instance {
     /// this instance could have saved: a state in which `fmi2GetFMUstate`
     /// is allowed (no other state could be left again: from *step in
     /// progress* not even `fmi2FreeInstance` is allowed), every value a host
-    /// can set valid for its variable (computed outputs may be anything,
+    /// can set and every state output valid for its variable (other computed outputs may be anything,
     /// NaN included: a law fed absurd inputs computes NaN, and its state
     /// must still restore), and, once initialization is over, the
     /// parameters valid together. Only a host that forges bytes with a
@@ -528,7 +537,9 @@ impl Instance {
         for (variable, &value) in self.spec.variables.iter().zip(values.as_slice()) {
             let settable = matches!(variable.causality, Causality::Input | Causality::Parameter)
                 || variable.initial == Some(Initial::Exact);
-            if settable {
+            // A state output always holds a valid state: steps that would
+            // leave the finite numbers are discarded.
+            if settable || variable.initial_value_from.is_some() {
                 variable.check(value).map_err(|reason| format!("the FMU state holds an invalid value: {reason}"))?;
             }
         }

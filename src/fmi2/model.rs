@@ -1,7 +1,7 @@
 //! What a model provides to the exporter: its declaration ([`ModelSpec`])
 //! and its behaviour ([`Model`]) on a store of variable values ([`Values`]).
 
-use super::variables::{Type, Variable};
+use super::variables::{Causality, Type, Variability, Variable};
 use std::ops::{Index, IndexMut};
 
 /// A typed handle on a model's variable; implemented by the enums that
@@ -136,6 +136,21 @@ impl ModelSpec {
         self.variables.get(value_reference as usize)
     }
 
+    /// The variable named `name`.
+    pub fn variable_named(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Gives every state output the value of the parameter it starts from
+    /// ([`Variable::state_output`]): what initialization computes.
+    pub fn start_state_outputs(&self, values: &mut Values) {
+        for output in self.variables {
+            if let Some(parameter) = output.initial_value_from.and_then(|name| self.variable_named(name)) {
+                values.0[output.value_reference as usize] = values.0[parameter.value_reference as usize];
+            }
+        }
+    }
+
     /// Checks the declaration's internal consistency: value references in
     /// order, unique names, start values valid, every unit defined.
     pub fn check_declaration(&self) -> Result<(), String> {
@@ -165,8 +180,76 @@ impl ModelSpec {
             if v.kind == Type::Boolean && (v.unit.is_some() || v.min.is_some() || v.max.is_some()) {
                 return Err(format!("{}: Boolean {} cannot have a unit or range", self.name, v.name));
             }
+            if let Some(name) = v.initial_value_from {
+                // A tunable parameter would change nothing after initialization.
+                let starts = self.variable_named(name).is_some_and(|p| {
+                    p.causality == Causality::Parameter && p.variability == Variability::Fixed && p.kind == v.kind
+                });
+                if !starts {
+                    return Err(format!(
+                        "{}: {} starts from {name}, which is no fixed parameter of the same type",
+                        self.name, v.name
+                    ));
+                }
+            }
         }
         let values = Values::from_start_values(self.variables);
         (self.create)().validate(&values).map_err(|e| format!("{}: start values rejected: {e}", self.name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::declare_variables;
+
+    struct Inert;
+    impl Model for Inert {
+        fn do_step(&mut self, _: &mut Values, _: f64, _: f64) -> Result<(), String> {
+            Ok(())
+        }
+    }
+
+    declare_variables! {
+        enum Good {
+            X = Variable::real("x", "a state").state_output("x0"),
+            X0 = Variable::real("x0", "its initial value").parameter(0.5).fixed(),
+        }
+    }
+    declare_variables! {
+        enum Tunable {
+            X = Variable::real("x", "a state").state_output("x0"),
+            X0 = Variable::real("x0", "a tunable parameter").parameter(0.5),
+        }
+    }
+    declare_variables! {
+        enum Missing {
+            X = Variable::real("x", "a state").state_output("nothing"),
+        }
+    }
+
+    fn spec(variables: &'static [Variable]) -> ModelSpec {
+        ModelSpec {
+            name: "M",
+            description: "",
+            variables,
+            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            documentation_html: "",
+            create: || Box::new(Inert),
+        }
+    }
+
+    #[test]
+    fn a_state_output_starts_from_a_fixed_parameter_of_its_type() {
+        let good = spec(Good::VARIABLES);
+        good.check_declaration().unwrap();
+        let mut values = Values::from_start_values(good.variables);
+        assert_eq!(values[Good::X], 0.0, "computed: no start value of its own");
+        good.start_state_outputs(&mut values);
+        assert_eq!(values[Good::X], 0.5);
+        for variables in [Tunable::VARIABLES, Missing::VARIABLES] {
+            let message = spec(variables).check_declaration().unwrap_err();
+            assert!(message.contains("which is no fixed parameter of the same type"), "{message}");
+        }
     }
 }

@@ -103,6 +103,9 @@ pub struct Variable {
     pub max: Option<Bound>,
     pub nominal: Option<f64>,
     pub dependencies: Dependencies,
+    /// For an output holding a state: the name of the fixed parameter
+    /// whose value is its initial value ([`Variable::state_output`]).
+    pub initial_value_from: Option<&'static str>,
 }
 
 impl Variable {
@@ -122,6 +125,7 @@ impl Variable {
             max: None,
             nominal: None,
             dependencies: Dependencies::NoInputs,
+            initial_value_from: None,
         }
     }
 
@@ -158,14 +162,18 @@ impl Variable {
         Self { variability: Variability::Fixed, ..self }
     }
 
-    /// An output holding a state: its start value is the initial state,
-    /// settable before initialization ends.
-    pub const fn state_output(self, start: f64) -> Self {
+    /// An output holding a state, computed by the model (`initial =
+    /// "calculated"`, so hosts cannot set it): in initialization mode it
+    /// takes the value of the fixed parameter named `initial_value_from`,
+    /// its initial value, and from then on the model advances it. No
+    /// direct feedthrough.
+    pub const fn state_output(self, initial_value_from: &'static str) -> Self {
         Self {
             causality: Causality::Output,
-            initial: Some(Initial::Exact),
-            start: Some(start),
+            initial: Some(Initial::Calculated),
+            start: None,
             dependencies: Dependencies::NoInputs,
+            initial_value_from: Some(initial_value_from),
             ..self
         }
     }

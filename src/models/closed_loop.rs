@@ -30,8 +30,9 @@ pub const CONTROLLERS: [ControllerChoice; 2] = [
     ControllerChoice { label: "SlidingMode", model: &sliding_mode_controller::SPEC },
 ];
 
-/// One test case of the paper: the plant's initial state and the reference
-/// (the controllers keep their defaults, which are the paper's gains).
+/// One test case of the paper: the plant's initial state (its parameters
+/// q1_0..dq2_0) and the reference (the controllers keep their defaults,
+/// which are the paper's gains).
 pub struct Case {
     pub name: &'static str,
     pub description: &'static str,
@@ -102,9 +103,9 @@ pub fn system(controller: &ControllerChoice, case: &Case) -> System {
     );
     connections.push(Connection { from: at(CONTROLLER, TORQUE.name), to: at(PLANT, plant::Var::Tau.name()) });
 
-    let state = MEASUREMENTS.iter().zip(case.initial_state);
+    let state = plant::INITIAL_STATE.iter().zip(case.initial_state);
     let mut values: Vec<ParameterValue> =
-        state.map(|((output, _), value)| ParameterValue { target: at(PLANT, output.name()), value }).collect();
+        state.map(|(parameter, value)| ParameterValue { target: at(PLANT, parameter.name()), value }).collect();
     values.extend(
         case.reference
             .iter()
@@ -167,7 +168,7 @@ mod tests {
             ]
         );
         let ssd = system_structure_description(&system(&CONTROLLERS[0], &CASES[0]));
-        assert!(ssd.contains(r#"<ssv:Parameter name="dq2"><ssv:Real value="0.5"/></ssv:Parameter>"#));
+        assert!(ssd.contains(r#"<ssv:Parameter name="dq2_0"><ssv:Real value="0.5"/></ssv:Parameter>"#));
         assert!(ssd.contains(r#"<ssv:Parameter name="shape"><ssv:Integer value="0"/></ssv:Parameter>"#));
         assert!(
             ssd.contains(r#"startElement="controller" startConnector="tau" endElement="plant" endConnector="tau""#)

@@ -7,16 +7,31 @@ use crate::fmi2::model::DefaultExperiment;
 use crate::fmi2::{Model, ModelSpec, Values, Variable};
 use crate::physics::{FlexibleJointParams, Rk4, State};
 
+// The initial state: fixed parameters, because hosts that apply parameter
+// sets (libcosim, SSP tools) set parameters and inputs, not outputs.
+const Q1_0: Variable = Variable::real("q1_0", "Initial link angle q1 at the start time")
+    .parameter(0.0)
+    .fixed()
+    .unit("rad")
+    .display_unit("deg");
+const DQ1_0: Variable =
+    Variable::real("dq1_0", "Initial link angular velocity dq1 at the start time").parameter(0.0).fixed().unit("rad/s");
+const Q2_0: Variable = Variable::real("q2_0", "Initial motor angle q2 at the start time")
+    .parameter(0.0)
+    .fixed()
+    .unit("rad")
+    .display_unit("deg");
+const DQ2_0: Variable = Variable::real("dq2_0", "Initial motor angular velocity dq2 at the start time")
+    .parameter(0.0)
+    .fixed()
+    .unit("rad/s");
+
 declare_variables! {
     pub enum Var {
-        Q1 = Variable::real("q1", "Link angle q1 (x1); its start value is the initial state")
-            .state_output(0.0).unit("rad").display_unit("deg"),
-        Dq1 = Variable::real("dq1", "Link angular velocity dq1/dt (x2); its start value is the initial state")
-            .state_output(0.0).unit("rad/s"),
-        Q2 = Variable::real("q2", "Motor angle q2 (x3); its start value is the initial state")
-            .state_output(0.0).unit("rad").display_unit("deg"),
-        Dq2 = Variable::real("dq2", "Motor angular velocity dq2/dt (x4); its start value is the initial state")
-            .state_output(0.0).unit("rad/s"),
+        Q1 = Variable::real("q1", "Link angle q1 (x1)").state_output(Q1_0.name).unit("rad").display_unit("deg"),
+        Dq1 = Variable::real("dq1", "Link angular velocity dq1/dt (x2)").state_output(DQ1_0.name).unit("rad/s"),
+        Q2 = Variable::real("q2", "Motor angle q2 (x3)").state_output(Q2_0.name).unit("rad").display_unit("deg"),
+        Dq2 = Variable::real("dq2", "Motor angular velocity dq2/dt (x4)").state_output(DQ2_0.name).unit("rad/s"),
         Tau = Variable::real("tau", "Motor torque applied to the motor shaft, held over each step")
             .input(0.0).unit("N.m"),
         TauExt = Variable::real("tau_ext", "External disturbance torque on the link, held over each step")
@@ -32,6 +47,10 @@ declare_variables! {
             "max_step",
             "Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this"
         ).parameter(1e-3).above(0.0).max(1.0).unit("s").display_unit("ms"),
+        Q1Start = Q1_0,
+        Dq1Start = DQ1_0,
+        Q2Start = Q2_0,
+        Dq2Start = DQ2_0,
     }
 }
 
@@ -44,11 +63,14 @@ pub static SPEC: ModelSpec = ModelSpec {
     create: || Box::new(FlexibleJointModel),
 };
 
-/// The plant keeps its whole state in the outputs q1..dq2, so the model
+/// The plant keeps its whole state in the outputs q1..dq2 (which the
+/// exporter starts from q1_0..dq2_0 in initialization), so the model
 /// itself holds nothing.
 struct FlexibleJointModel;
 
 const STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
+/// The parameters of the initial state, in the order of STATE.
+pub const INITIAL_STATE: [Var; 4] = [Var::Q1Start, Var::Dq1Start, Var::Q2Start, Var::Dq2Start];
 
 fn params(values: &Values) -> FlexibleJointParams {
     plant_params(values.read([Var::M, Var::L, Var::G, Var::I, Var::J, Var::K]))
