@@ -175,10 +175,10 @@ HOSTS = [
     Host(
         "OMSimulator", _omsimulator_version,
         "the closed loop, from the SSP (in a child process)",
-        "its fixed-step master (`oms-ma`, from the SSD's OpenModelica annotation): assumed as libcosim's "
-        "(one step late)",
-        "t = n h (fixed-step master)",
-        "OMSimulator's (FMI Library)",
+        "its fixed-step master (`oms-ma`, from the SSD's OpenModelica annotation); not observed here: compared "
+        "with the master as libcosim is (one step late)",
+        "not observed here",
+        "not observed here",
         "the SSD's ParameterBindings; it finds the system's kind only in its own annotation "
         "(`org.openmodelica`, `oms:SimulationInformation`): without it the import aborts",
         DELAYED, 1e-9, 1e-8, lambda case: hosts.run_omsimulator(case.ssp),
