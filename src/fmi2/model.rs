@@ -246,10 +246,12 @@ mod tests {
         let mut values = Values::from_start_values(good.variables);
         assert_eq!(values[Good::X], 0.0, "computed: no start value of its own");
         good.start_state_outputs(&mut values);
-        assert_eq!(values[Good::X], 0.5);
-        for variables in [Tunable::VARIABLES, Missing::VARIABLES] {
-            let message = spec(variables).check_declaration().unwrap_err();
-            assert!(message.contains("which is no fixed parameter of the same type"), "{message}");
-        }
+        assert_eq!(values[Good::X], 0.5, "{} starts from {}", Good::X.name(), Good::X0.name());
+        let tunable = spec(Tunable::VARIABLES).check_declaration().unwrap_err();
+        let expected = format!("{} starts from {}, which is no fixed parameter", Tunable::X.name(), Tunable::X0.name());
+        assert!(tunable.contains(&expected), "{tunable}");
+        let missing = spec(Missing::VARIABLES).check_declaration().unwrap_err();
+        let expected = format!("{} starts from nothing, which is no fixed parameter", Missing::X.name());
+        assert!(missing.contains(&expected), "{missing}");
     }
 }
