@@ -11,7 +11,7 @@ from conftest import built, fmu_file
 
 def swinging_plant():
     return simulate_fmu(str(built(fmu_file("FlexibleJoint"))), stop_time=2.0, output_interval=1e-2,
-                        start_values={"q1": 0.3, "dq1": 0.5, "q2": 0.3, "dq2": 0.5})
+                        start_values={"q1_0": 0.3, "dq1_0": 0.5, "q2_0": 0.3, "dq2_0": 0.5})
 
 
 def test_plot_result_saves_an_image_of_a_result(tmp_path):
