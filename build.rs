@@ -6,7 +6,7 @@
 fn main() {
     let crate_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
     let out_dir = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
-    println!("cargo:rerun-if-changed=src/fmi2");
+    println!("cargo:rerun-if-changed=crates/fmi-exporter/src/fmi2");
     println!("cargo:rerun-if-changed=cbindgen.toml");
     println!("cargo:rerun-if-changed=LICENSE");
     let license = std::fs::read_to_string(format!("{crate_dir}/LICENSE")).expect("LICENSE is readable");
@@ -18,7 +18,9 @@ fn main() {
     println!("cargo:rustc-env=FLEXJOINT_COPYRIGHT={copyright}");
     let config = cbindgen::Config::from_file(format!("{crate_dir}/cbindgen.toml")).expect("cbindgen.toml is valid");
     cbindgen::Builder::new()
-        .with_crate(&crate_dir)
+        // The exported functions are the exporter crate's; this crate only
+        // names the models they serve.
+        .with_crate(format!("{crate_dir}/crates/fmi-exporter"))
         .with_config(config)
         .generate()
         .expect("cbindgen can parse the crate")

@@ -516,7 +516,7 @@ fn main() {
             let t1 = Instant::now();
             slave.free();
             let t2 = Instant::now();
-            black_box(flexjoint_fmu::fmi2::xml::guid(spec));
+            black_box(fmi_exporter::fmi2::xml::guid(spec));
             let t3 = Instant::now();
             instantiate.push((t1 - t0).as_secs_f64() * 1e6);
             let _ = t2;

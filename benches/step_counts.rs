@@ -4,7 +4,7 @@
 //!
 //! How it counts:
 //! - the FMI functions are the crate's own `extern "C"` exports
-//!   (`flexjoint_fmu::fmi2::api::fmi2DoStep`, ...), linked into this binary
+//!   (`fmi_exporter::fmi2::api::fmi2DoStep`, ...), linked into this binary
 //!   and called through C function pointers exactly as the `.so`'s are in
 //!   `step_cost`: the same code path. Linked here, they allocate through this
 //!   binary's `#[global_allocator]`, which counts (a dlopened `.so` would use
@@ -360,8 +360,8 @@ fn main() {
         // A refused step (wrong communication point) formats and logs why.
         eprintln!("(the next log message is expected: a deliberately refused call)");
         let refused = Counts::of(|| {
-            let status = unsafe { (fmi.do_step)(plant.c, 5.0, H, flexjoint_fmu::fmi2::types::fmi2True) };
-            assert_eq!(status, flexjoint_fmu::fmi2::types::fmi2Status::fmi2Error);
+            let status = unsafe { (fmi.do_step)(plant.c, 5.0, H, fmi_exporter::fmi2::types::fmi2True) };
+            assert_eq!(status, fmi_exporter::fmi2::types::fmi2Status::fmi2Error);
         });
         let instantiate = Counts::of(|| {
             let other = Slave::instantiate(fmi, spec("FlexibleJoint"), c"other");

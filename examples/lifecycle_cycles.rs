@@ -9,9 +9,9 @@
 //!
 //! Exits non-zero if any call answers other than expected.
 
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::types::*;
-use flexjoint_fmu::fmi2::xml;
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::types::*;
+use fmi_exporter::fmi2::xml;
 use fmi2Status::{fmi2Error, fmi2OK};
 use std::ffi::{CString, c_char};
 use std::ptr;
@@ -52,7 +52,7 @@ fn check(what: &str, got: fmi2Status, want: fmi2Status) {
     }
 }
 
-fn vr(spec: &flexjoint_fmu::fmi2::ModelSpec, name: &str) -> u32 {
+fn vr(spec: &fmi_exporter::ModelSpec, name: &str) -> u32 {
     spec.variables.iter().find(|v| v.name == name).expect("declared").value_reference
 }
 

@@ -307,7 +307,7 @@ def test_the_test_patches_fields_where_the_format_says(twins):
     genuine = bytes(victim.fmu.serializeFMUstate(state))
     victim.fmu.freeFMUstate(state)
     spans = fields(genuine)
-    assert genuine[spans["magic"]] == b"FJMFMUST"
+    assert genuine[spans["magic"]] == b"FMIXSTAT"
     assert genuine[spans["model"]] == b"FlexibleJoint"
     assert genuine[spans["guid"]].decode() == victim.extracted.guid
     assert reseal(genuine[:-8]) == genuine

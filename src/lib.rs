@@ -4,22 +4,31 @@
 //! Layers, from the science to the interface:
 //! - [`physics`]: the plant's equations of motion and the integrator;
 //! - [`control`]: the control laws and the reference trajectories;
-//! - [`fmi2`]: a general FMI 2.0 co-simulation exporter that knows nothing
-//!   of flexible joints (variables, XML, state machine, C API);
+//! - [`fmi_exporter`] (crates/fmi-exporter): a general FMI 2.0
+//!   co-simulation exporter that knows nothing of flexible joints
+//!   (variables, XML, state machine, C API);
 //! - [`models`]: one adapter per FMU that declares its variables and binds
 //!   them to the physics or control code, and the closed-loop system;
 //! - [`ssp`]: a general SSP 1.0 writer (systems of FMUs, their connections
 //!   and parameter sets) that knows nothing of flexible joints either.
 
 pub mod control;
-pub mod fmi2;
 pub mod models;
-pub mod numbers;
 pub mod physics;
 pub mod ssp;
 
-/// The models this library exports, for the FMI layer's `fmi2Instantiate`
-/// and for the packager.
-pub fn registry() -> &'static [&'static fmi2::ModelSpec] {
-    models::ALL
+/// The compact number text of every message, shared with the exporter.
+pub use fmi_exporter::numbers;
+
+// The models this binary exports: `fmi2Instantiate` picks one by GUID.
+fmi_exporter::export_models!(
+    models::flexible_joint::SPEC,
+    models::synergetic_controller::SPEC,
+    models::sliding_mode_controller::SPEC,
+    models::reference::SPEC,
+);
+
+/// The models this library exports, for the packager and the tests.
+pub fn registry() -> &'static [&'static fmi_exporter::ModelSpec] {
+    fmi_exporter::registry::models()
 }

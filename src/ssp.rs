@@ -14,11 +14,10 @@
 //! hosts that select sets by name (ecos) and hosts that take the first set
 //! (libcosim) read the same way.
 
-use crate::fmi2::ModelSpec;
-use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::units;
-use crate::fmi2::variables::{Causality, Initial, Type, Variable, format_number};
-use crate::fmi2::xml::{GENERATION_TOOL, escape};
+use fmi_exporter::ModelSpec;
+use fmi_exporter::fmi2::xml::escape;
+use fmi_exporter::model::DefaultExperiment;
+use fmi_exporter::variables::{Causality, Initial, Type, Variable, format_number};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -207,7 +206,7 @@ pub fn system_structure_description(system: &System) -> String {
          xmlns:osp=\"{OSP_NAMESPACE}\"\n    \
          xmlns:oms=\"{OMS_NAMESPACE}\">",
         name = escape(system.name),
-        tool = GENERATION_TOOL,
+        tool = system.components.first().map_or("", |c| c.model.provenance.generation_tool),
     );
     let _ = writeln!(
         out,
@@ -277,8 +276,15 @@ pub fn system_structure_description(system: &System) -> String {
     );
     out.push_str("  </ssd:System>\n");
 
-    let mut used_units: Vec<&units::Unit> = units::UNITS
-        .iter()
+    // The units the components declare, each once.
+    let mut declared: Vec<&fmi_exporter::Unit> = Vec::new();
+    for unit in system.components.iter().flat_map(|c| c.model.units) {
+        if !declared.iter().any(|d| d.name == unit.name) {
+            declared.push(unit);
+        }
+    }
+    let mut used_units: Vec<&fmi_exporter::Unit> = declared
+        .into_iter()
         .filter(|u| system.components.iter().any(|c| connectors(system, c).any(|v| v.unit == Some(u.name))))
         .collect();
     used_units.sort_by_key(|u| u.name);
@@ -286,9 +292,7 @@ pub fn system_structure_description(system: &System) -> String {
         out.push_str("  <ssd:Units>\n");
         for unit in used_units {
             let _ = write!(out, "    <ssc:Unit name=\"{}\"><ssc:BaseUnit", escape(unit.name));
-            for (name, exponent) in
-                [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)]
-            {
+            for (name, exponent) in unit.base.exponents() {
                 if exponent != 0 {
                     let _ = write!(out, " {name}=\"{exponent}\"");
                 }
@@ -345,8 +349,8 @@ pub fn write_ssp(system: &System, fmu_folder: &Path, destination: &Path) -> Resu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::declare_variables;
-    use crate::fmi2::{Model, Values};
+    use fmi_exporter::declare_variables;
+    use fmi_exporter::{Model, Values};
 
     declare_variables! {
         enum Source {
@@ -375,6 +379,8 @@ mod tests {
         name: "Source",
         description: "test source",
         variables: Source::VARIABLES,
+        units: crate::models::units::UNITS,
+        provenance: &crate::models::PROVENANCE,
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
         documentation_html: "",
         create: || Box::new(Inert),

@@ -6,9 +6,9 @@
 mod common;
 
 use common::*;
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::state::InstanceState;
-use flexjoint_fmu::fmi2::types::*;
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
 use std::ptr;
 
 #[global_allocator]

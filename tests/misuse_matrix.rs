@@ -22,10 +22,10 @@
 mod common;
 
 use common::*;
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::instance::Instance;
-use flexjoint_fmu::fmi2::state::InstanceState;
-use flexjoint_fmu::fmi2::types::*;
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::instance::Instance;
+use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
 use std::collections::BTreeSet;
 use std::ffi::{CString, c_void};
 use std::path::Path;
@@ -176,7 +176,7 @@ fn the_data_covers_every_function_in_every_reachable_state() {
         assert!(rows.iter().any(|r| r.function == function), "{function} has no row");
     }
     // Every instance function in every reachable state, and without one.
-    for function in flexjoint_fmu::fmi2::state::Function::ALL {
+    for function in fmi_exporter::fmi2::state::Function::ALL {
         for state in STATES {
             assert!(
                 rows.iter().any(|r| r.function == function.name() && r.state == state),
@@ -1010,9 +1010,9 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
 /// The first variable of the setter's type in `model`.
 fn first_variable(model: &str, setter: &str) -> &'static str {
     let kind = match setter {
-        "fmi2SetInteger" => flexjoint_fmu::fmi2::Type::Integer,
-        "fmi2SetBoolean" => flexjoint_fmu::fmi2::Type::Boolean,
-        _ => flexjoint_fmu::fmi2::Type::Real,
+        "fmi2SetInteger" => fmi_exporter::Type::Integer,
+        "fmi2SetBoolean" => fmi_exporter::Type::Boolean,
+        _ => fmi_exporter::Type::Real,
     };
     spec(model).variables.iter().find(|v| v.kind == kind).map_or("q1", |v| v.name)
 }

@@ -5,8 +5,9 @@
 //! `generationDateAndTime`, the one attribute that depends on the commit
 //! rather than on the code; the `.fmu` adds it (tested below).
 
-use flexjoint_fmu::fmi2::provenance::GenerationTime;
-use flexjoint_fmu::fmi2::{package, xml};
+use fmi_exporter::fmi2::xml;
+use fmi_exporter::package;
+use fmi_exporter::provenance::GenerationTime;
 use std::path::Path;
 
 #[test]
@@ -30,7 +31,11 @@ fn committed_variable_document_matches_the_declarations() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/VARIABLES.md");
     let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(
-        committed == flexjoint_fmu::fmi2::docs::variables_document(flexjoint_fmu::registry()),
+        committed
+            == fmi_exporter::docs::variables_document(
+                flexjoint_fmu::models::VARIABLES_DOCUMENT_PREAMBLE,
+                flexjoint_fmu::registry()
+            ),
         "docs/VARIABLES.md is out of date: run scripts/build-fmus --refresh-committed"
     );
 }
@@ -59,10 +64,10 @@ fn guids_are_distinct_and_follow_the_interface() {
 #[test]
 fn the_guid_changes_when_the_interface_changes() {
     let original = flexjoint_fmu::registry()[0];
-    let changed = |edit: fn(&mut Vec<flexjoint_fmu::fmi2::Variable>)| {
+    let changed = |edit: fn(&mut Vec<fmi_exporter::Variable>)| {
         let mut variables = original.variables.to_vec();
         edit(&mut variables);
-        let spec = flexjoint_fmu::fmi2::ModelSpec { variables: variables.leak(), ..*original };
+        let spec = fmi_exporter::ModelSpec { variables: variables.leak(), ..*original };
         xml::guid(&spec)
     };
     let base = xml::guid(original);

@@ -19,11 +19,11 @@
 mod common;
 
 use common::*;
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::instance::Instance;
-use flexjoint_fmu::fmi2::state::InstanceState;
-use flexjoint_fmu::fmi2::types::*;
-use flexjoint_fmu::fmi2::{Causality, Initial, ModelSpec, Type, Variability, Variable};
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::instance::Instance;
+use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
+use fmi_exporter::{Causality, Initial, ModelSpec, Type, Variability, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::collections::BTreeMap;

@@ -7,8 +7,8 @@
 mod common;
 
 use common::*;
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::types::*;
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::types::*;
 use std::ptr;
 use std::sync::{Arc, Barrier};
 

@@ -13,9 +13,9 @@ use flexjoint_fmu::control::{
     OuterManifold, ReferenceSample, SlidingModeController, SlidingModeGains, SynergeticController, SynergeticGains,
     Trajectory,
 };
-use flexjoint_fmu::fmi2::types::*;
-use flexjoint_fmu::fmi2::{ModelSpec, Type};
 use flexjoint_fmu::physics::{FlexibleJointParams, Rk4, State};
+use fmi_exporter::fmi2::types::*;
+use fmi_exporter::{ModelSpec, Type};
 use std::ffi::{CStr, CString, c_void};
 use std::fmt::{self, Write as _};
 use std::sync::OnceLock;
@@ -105,7 +105,7 @@ impl Fmi {
     /// same code as the `.so`, but running under this binary's global
     /// allocator (and its `sin`/`cos`), which is what `step_counts` needs.
     pub fn linked() -> Self {
-        use flexjoint_fmu::fmi2::api;
+        use fmi_exporter::fmi2::api;
         Fmi {
             instantiate: api::fmi2Instantiate,
             free_instance: api::fmi2FreeInstance,
@@ -194,7 +194,7 @@ pub fn guid(spec: &ModelSpec) -> &'static CStr {
     let guids = GUIDS.get_or_init(|| {
         flexjoint_fmu::registry()
             .iter()
-            .map(|s| (s.name, CString::new(flexjoint_fmu::fmi2::xml::guid(s)).unwrap()))
+            .map(|s| (s.name, CString::new(fmi_exporter::fmi2::xml::guid(s)).unwrap()))
             .collect()
     });
     guids.iter().find(|(name, _)| *name == spec.name).map(|(_, g)| g.as_c_str()).expect("model not in the registry")

@@ -13,14 +13,15 @@
 //!
 //! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
 
-use flexjoint_fmu::fmi2::provenance::GenerationTime;
-use flexjoint_fmu::fmi2::{docs, package, xml};
 use flexjoint_fmu::{models, ssp};
+use fmi_exporter::fmi2::xml;
+use fmi_exporter::provenance::GenerationTime;
+use fmi_exporter::{docs, package};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 /// The FMI 2.0.1 standard's headers (2-clause BSD, Modelica Association),
-/// copied unchanged into `src/fmi2/headers/`; `flexjoint_fmu.h` includes the
+/// copied unchanged into `crates/fmi-exporter/src/fmi2/headers/`; `flexjoint_fmu.h` includes the
 /// first two.
 const STANDARD_HEADERS: [&str; 3] = ["fmi2TypesPlatform.h", "fmi2FunctionTypes.h", "fmi2Functions.h"];
 
@@ -89,14 +90,17 @@ fn run() -> Result<(), String> {
         println!("wrote {}", destination.display());
     }
     if refresh {
-        write(repository.join("docs/VARIABLES.md"), docs::variables_document(flexjoint_fmu::registry()))?;
+        write(
+            repository.join("docs/VARIABLES.md"),
+            docs::variables_document(models::VARIABLES_DOCUMENT_PREAMBLE, flexjoint_fmu::registry()),
+        )?;
     }
     let header = Path::new(env!("OUT_DIR")).join("flexjoint_fmu.h");
     std::fs::copy(&header, out.join("include/flexjoint_fmu.h")).map_err(|e| format!("{}: {e}", header.display()))?;
     // Our header includes the standard's type headers rather than redefining
     // the types; ship them beside it so that it compiles alone.
     for name in STANDARD_HEADERS {
-        let source = repository.join("src/fmi2/headers").join(name);
+        let source = repository.join("crates/fmi-exporter/src/fmi2/headers").join(name);
         std::fs::copy(&source, out.join("include").join(name)).map_err(|e| format!("{}: {e}", source.display()))?;
     }
     Ok(())

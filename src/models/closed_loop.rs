@@ -7,9 +7,9 @@ use super::common::{
     REFERENCE_DXD, REFERENCE_XD, TORQUE,
 };
 use super::{flexible_joint as plant, reference, sliding_mode_controller, synergetic_controller};
-use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::{ModelSpec, Variable};
 use crate::ssp::{Component, Connection, Endpoint, ParameterSet, ParameterValue, System};
+use fmi_exporter::model::DefaultExperiment;
+use fmi_exporter::{ModelSpec, Variable};
 
 /// Instance names of the three components.
 pub const REFERENCE: &str = "reference";
@@ -137,8 +137,8 @@ pub fn all() -> Vec<(String, System)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::Causality;
     use crate::ssp::system_structure_description;
+    use fmi_exporter::Causality;
 
     #[test]
     fn every_system_passes_the_checks_and_feeds_every_controller_input() {

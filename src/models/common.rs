@@ -4,9 +4,9 @@
 //! and the sample-and-hold behaviour of a controller FMU.
 
 use crate::control::{ReferenceSample, SampleClock};
-use crate::fmi2::snapshot::Reader;
-use crate::fmi2::{Model, Values, Variable};
 use crate::physics::FlexibleJointParams;
+use fmi_exporter::snapshot::Reader;
+use fmi_exporter::{Model, Values, Variable};
 use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting

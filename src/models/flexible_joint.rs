@@ -2,10 +2,10 @@
 //! with the input torques held over each communication step.
 
 use super::common::plant_params;
-use crate::declare_variables;
-use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::{Model, ModelSpec, Values, Variable};
 use crate::physics::{FlexibleJointParams, Rk4, State};
+use fmi_exporter::declare_variables;
+use fmi_exporter::model::DefaultExperiment;
+use fmi_exporter::{Model, ModelSpec, Values, Variable};
 
 // The initial state: fixed parameters, because hosts that apply parameter
 // sets (libcosim, SSP tools) set parameters and inputs, not outputs.
@@ -58,6 +58,8 @@ pub static SPEC: ModelSpec = ModelSpec {
     name: "FlexibleJoint",
     description: "Single flexible-joint manipulator (link and motor coupled by a torsion spring), torque-driven",
     variables: Var::VARIABLES,
+    units: super::units::UNITS,
+    provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
     documentation_html: include_str!("flexible_joint.html"),
     create: || Box::new(FlexibleJointModel),

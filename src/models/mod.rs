@@ -10,9 +10,34 @@ pub mod reference;
 pub mod sliding_mode_controller;
 pub mod synergetic_controller;
 
-use crate::fmi2::ModelSpec;
+pub mod units;
 
-/// Every model this binary can instantiate; `fmi2Instantiate` picks one by
-/// GUID, and the packager writes one `.fmu` for each.
-pub const ALL: &[&ModelSpec] =
-    &[&flexible_joint::SPEC, &synergetic_controller::SPEC, &sliding_mode_controller::SPEC, &reference::SPEC];
+use fmi_exporter::Provenance;
+
+/// Who generated the FMUs, which version, under which terms: the crate's
+/// version, authors and license (Cargo.toml) and the copyright line of
+/// LICENSE (passed by build.rs), declared once for every model.
+pub static PROVENANCE: Provenance =
+    fmi_exporter::provenance!(tool = "flexjoint-fmu", copyright = env!("FLEXJOINT_COPYRIGHT"));
+
+/// The preamble of `docs/VARIABLES.md`.
+pub const VARIABLES_DOCUMENT_PREAMBLE: &str = "# Variables of every FMU\n\nGenerated from the models' declarations (`src/models/`) by \
+     `package-fmus --refresh-committed`; a test fails when it is out of date. Value references \
+     are listed for reference only: look variables up by name.\n";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_metadata_is_declared() {
+        assert!(!PROVENANCE.author.is_empty() && !PROVENANCE.version.is_empty());
+        assert_eq!(PROVENANCE.license, "MIT");
+        assert!(
+            PROVENANCE.copyright.starts_with("Copyright (c) ") && PROVENANCE.copyright.contains(PROVENANCE.author),
+            "{}",
+            PROVENANCE.copyright
+        );
+        assert_eq!(PROVENANCE.generation_tool, concat!("flexjoint-fmu ", env!("CARGO_PKG_VERSION")));
+    }
+}

@@ -3,9 +3,9 @@
 //! point-to-point move.
 
 use crate::control::Trajectory;
-use crate::declare_variables;
-use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::{Model, ModelSpec, Values, Variable};
+use fmi_exporter::declare_variables;
+use fmi_exporter::model::DefaultExperiment;
+use fmi_exporter::{Model, ModelSpec, Values, Variable};
 
 /// Values of the `shape` parameter.
 pub const SHAPE_CONSTANT: i32 = 0;
@@ -40,6 +40,8 @@ pub static SPEC: ModelSpec = ModelSpec {
     name: "Reference",
     description: "Reference trajectory for the link angle with exact derivatives up to the fourth",
     variables: Var::VARIABLES,
+    units: super::units::UNITS,
+    provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 20.0, step_size: 1e-3 },
     documentation_html: include_str!("reference.html"),
     create: || Box::new(ReferenceModel),

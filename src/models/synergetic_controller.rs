@@ -3,9 +3,9 @@
 
 use super::common::*;
 use crate::control::{OuterManifold, SynergeticController, SynergeticGains};
-use crate::declare_variables;
-use crate::fmi2::model::DefaultExperiment;
-use crate::fmi2::{ModelSpec, Values, Variable};
+use fmi_exporter::declare_variables;
+use fmi_exporter::model::DefaultExperiment;
+use fmi_exporter::{ModelSpec, Values, Variable};
 
 declare_variables! {
     pub enum Var {
@@ -48,6 +48,8 @@ pub static SPEC: ModelSpec = ModelSpec {
     name: "SynergeticController",
     description: "Synergetic (ADAR) controller on serial invariant manifolds for a flexible joint",
     variables: Var::VARIABLES,
+    units: super::units::UNITS,
+    provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
     documentation_html: concat!(include_str!("synergetic_controller.html"), include_str!("sampled_controller.html")),
     create: || Box::new(SampledController::<Synergetic>::new()),

@@ -4,11 +4,12 @@
 //! counting allocator that tells whether a sequence of calls leaked.
 #![allow(dead_code, non_snake_case)]
 
-use flexjoint_fmu::fmi2::api::*;
-use flexjoint_fmu::fmi2::instance::Instance;
-use flexjoint_fmu::fmi2::state::InstanceState;
-use flexjoint_fmu::fmi2::types::*;
-use flexjoint_fmu::fmi2::{ModelSpec, Type, xml};
+use fmi_exporter::fmi2::api::*;
+use fmi_exporter::fmi2::instance::Instance;
+use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
+use fmi_exporter::fmi2::xml;
+use fmi_exporter::{ModelSpec, Type};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::{CStr, CString, c_char, c_void};

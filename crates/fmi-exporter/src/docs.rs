@@ -1,10 +1,9 @@
 //! `documentation/index.html` of an FMU: the model's own text, followed by
 //! a table of its variables generated from the same declaration as the XML.
 
-use super::model::ModelSpec;
-use super::provenance;
-use super::variables::{Type, Variable, format_number};
-use super::xml::{full_description, guid};
+use crate::fmi2::xml::{full_description, guid};
+use crate::model::ModelSpec;
+use crate::variables::{Type, Variable, format_number};
 use std::fmt::Write;
 
 fn escape(text: &str) -> String {
@@ -60,13 +59,10 @@ pub fn variables_markdown(spec: &ModelSpec) -> String {
     out
 }
 
-/// `docs/VARIABLES.md`: every model's variable table.
-pub fn variables_document(specs: &[&ModelSpec]) -> String {
-    let mut out = String::from(
-        "# Variables of every FMU\n\nGenerated from the models' declarations (`src/models/`) by \
-         `package-fmus --refresh-committed`; a test fails when it is out of date. Value references \
-         are listed for reference only: look variables up by name.\n",
-    );
+/// A Markdown document of every model's variable table, after `preamble`
+/// (a title and how the document is made).
+pub fn variables_document(preamble: &str, specs: &[&ModelSpec]) -> String {
+    let mut out = String::from(preamble);
     for spec in specs {
         out.push('\n');
         out.push_str(&variables_markdown(spec));
@@ -87,10 +83,10 @@ pub fn index_html(spec: &ModelSpec) -> String {
         name = escape(spec.name),
         description = escape(spec.description),
         guid = guid(spec),
-        tool = provenance::GENERATION_TOOL,
-        version = escape(provenance::VERSION),
-        copyright = escape(provenance::COPYRIGHT),
-        license = escape(provenance::LICENSE),
+        tool = spec.provenance.generation_tool,
+        version = escape(spec.provenance.version),
+        copyright = escape(spec.provenance.copyright),
+        license = escape(spec.provenance.license),
     );
     out.push_str(spec.documentation_html);
     out.push_str("\n<h2>Variables</h2>\n<table>\n<tr>");
@@ -113,24 +109,24 @@ pub fn index_html(spec: &ModelSpec) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::declare_variables;
+
+    declare_variables! {
+        enum Var {
+            On = Variable::boolean("on", "a switch").parameter(1.0),
+            Free = Variable::real("free", "an unbounded real").parameter(0.0),
+            Positive = Variable::real("positive", "a positive real").parameter(1.0).above(0.0),
+        }
+    }
 
     #[test]
     fn every_boolean_is_documented_as_false_or_true() {
         // A Boolean has no finite range: "any finite value" was wrong for it.
-        // The HTML and docs/VARIABLES.md both take their cells from variable_row.
-        let mut booleans = 0;
-        for spec in crate::registry() {
-            for v in spec.variables.iter().filter(|v| v.kind == Type::Boolean) {
-                booleans += 1;
-                let row = variable_row(v);
-                assert_eq!(row[7], "false or true", "{}.{}", spec.name, v.name);
-            }
-        }
-        assert!(booleans > 0, "no Boolean variable to check");
-        for spec in crate::registry() {
-            for v in spec.variables.iter().filter(|v| v.kind == Type::Real && v.range_text().is_empty()) {
-                assert_eq!(variable_row(v)[7], "any finite value", "{}.{}", spec.name, v.name);
-            }
-        }
+        // The HTML and the Markdown both take their cells from variable_row.
+        let [on, free, positive] =
+            [Var::On, Var::Free, Var::Positive].map(|v| variable_row(&Var::VARIABLES[v as usize]));
+        assert_eq!(on[7], "false or true");
+        assert_eq!(free[7], "any finite value");
+        assert_eq!(positive[7], "> 0");
     }
 }

@@ -1,7 +1,9 @@
 //! What a model provides to the exporter: its declaration ([`ModelSpec`])
 //! and its behaviour ([`Model`]) on a store of variable values ([`Values`]).
 
-use super::variables::{Causality, Type, Variability, Variable};
+use crate::provenance::Provenance;
+use crate::units::Unit;
+use crate::variables::{Causality, Type, Variability, Variable};
 use std::ops::{Index, IndexMut};
 
 /// A typed handle on a model's variable; implemented by the enums that
@@ -136,6 +138,11 @@ pub struct ModelSpec {
     /// One-line description, for the XML and the documentation.
     pub description: &'static str,
     pub variables: &'static [Variable],
+    /// The units the variables may name, with their base units and display
+    /// units (`<UnitDefinitions>` lists those that are used).
+    pub units: &'static [Unit],
+    /// Who generated the FMU, its version and terms (see [`crate::provenance!`]).
+    pub provenance: &'static Provenance,
     pub default_experiment: DefaultExperiment,
     /// HTML fragment for `documentation/index.html`: what the model is, its
     /// equations, assumptions and limits. The variable table is generated.
@@ -181,7 +188,8 @@ impl ModelSpec {
                 v.check(start).map_err(|e| format!("{}: start value: {e}", self.name))?;
             }
             if let Some(unit) = v.unit {
-                let known = super::units::find(unit).ok_or_else(|| format!("{}: unknown unit {unit}", self.name))?;
+                let known = crate::units::find(self.units, unit)
+                    .ok_or_else(|| format!("{}: unknown unit {unit}", self.name))?;
                 if let Some(display) = v.display_unit
                     && !known.display_units.iter().any(|d| d.name == display)
                 {
@@ -241,11 +249,15 @@ mod tests {
         }
     }
 
+    const PROVENANCE: Provenance = crate::provenance!(tool = "test", copyright = "");
+
     fn spec(variables: &'static [Variable]) -> ModelSpec {
         ModelSpec {
             name: "M",
             description: "",
             variables,
+            units: &[],
+            provenance: &PROVENANCE,
             default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
             documentation_html: "",
             create: || Box::new(Inert),

@@ -5,10 +5,10 @@
 //! carries the generation time as its timestamp and nothing reads the clock,
 //! so packaging one commit twice gives the same bytes.
 
-use super::docs::index_html;
-use super::model::ModelSpec;
-use super::provenance::GenerationTime;
-use super::xml::packaged_model_description;
+use crate::docs::index_html;
+use crate::fmi2::xml::packaged_model_description;
+use crate::model::ModelSpec;
+use crate::provenance::GenerationTime;
 use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;

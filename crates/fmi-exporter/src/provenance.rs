@@ -2,23 +2,43 @@
 //! attributes `generationTool`, `version`, `author`, `copyright`, `license`
 //! and `generationDateAndTime` of `modelDescription.xml`.
 //!
-//! Each fact is declared once: the version, the authors and the license in
-//! `Cargo.toml`, the copyright line in `LICENSE` (which `build.rs` reads).
-//! The generation time is not read from the clock: the packager takes it from
-//! `SOURCE_DATE_EPOCH` or the commit, so that packaging one commit twice
-//! gives the same bytes. It is not part of the GUID, which follows the
-//! interface only.
+//! The FMU crate declares them once with [`provenance!`](crate::provenance),
+//! which reads its own `Cargo.toml` (version, authors, license) and takes the
+//! copyright line. The generation time is not read from the clock: the
+//! packager passes it (e.g. from `SOURCE_DATE_EPOCH` or the commit), so that
+//! packaging one commit twice gives the same bytes. It is not part of the
+//! GUID, which follows the interface only.
 
-/// `generationTool`.
-pub const GENERATION_TOOL: &str = concat!("flexjoint-fmu ", env!("CARGO_PKG_VERSION"));
-/// `version`: the crate's version.
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
-/// `author`: the crate's authors (Cargo.toml separates several with ':').
-pub const AUTHOR: &str = env!("CARGO_PKG_AUTHORS");
-/// `license`: the crate's SPDX license expression; the text is `LICENSE`.
-pub const LICENSE: &str = env!("CARGO_PKG_LICENSE");
-/// `copyright`: the copyright line of `LICENSE`.
-pub const COPYRIGHT: &str = env!("FLEXJOINT_COPYRIGHT");
+/// The provenance attributes of a model description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Provenance {
+    /// `generationTool`.
+    pub generation_tool: &'static str,
+    /// `version`: the FMU crate's version.
+    pub version: &'static str,
+    /// `author`: the FMU crate's authors (Cargo.toml separates several with ':').
+    pub author: &'static str,
+    /// `license`: an SPDX license expression.
+    pub license: &'static str,
+    /// `copyright`.
+    pub copyright: &'static str,
+}
+
+/// The [`Provenance`] of the crate that invokes it, from its `Cargo.toml`:
+/// `provenance!(tool = "my-fmus", copyright = "Copyright (c) ...")`; the
+/// generation tool is `tool` followed by the crate's version.
+#[macro_export]
+macro_rules! provenance {
+    (tool = $tool:expr, copyright = $copyright:expr $(,)?) => {
+        $crate::Provenance {
+            generation_tool: concat!($tool, " ", env!("CARGO_PKG_VERSION")),
+            version: env!("CARGO_PKG_VERSION"),
+            author: env!("CARGO_PKG_AUTHORS"),
+            license: env!("CARGO_PKG_LICENSE"),
+            copyright: $copyright,
+        }
+    };
+}
 
 /// A UTC instant to the second, as FMI and zip archives write it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,12 +104,5 @@ mod tests {
         ] {
             assert_eq!(GenerationTime::from_unix_seconds(seconds).iso8601(), expected, "{seconds}");
         }
-    }
-
-    #[test]
-    fn the_metadata_is_declared() {
-        assert!(!AUTHOR.is_empty() && !VERSION.is_empty());
-        assert_eq!(LICENSE, "MIT");
-        assert!(COPYRIGHT.starts_with("Copyright (c) ") && COPYRIGHT.contains(AUTHOR), "{COPYRIGHT}");
     }
 }

@@ -6,7 +6,7 @@
 //! all numbers little-endian:
 //!
 //! ```text
-//! magic            8 bytes  "FJMFMUST"
+//! magic            8 bytes  "FMIXSTAT"
 //! format version   u16      FORMAT_VERSION
 //! model name       u16 length + UTF-8
 //! GUID             u16 length + ASCII    (names the interface version)
@@ -19,9 +19,9 @@
 //! checksum         u64      FNV-1a of every byte before it
 //! ```
 
-use super::state::InstanceState;
+use crate::fmi2::state::InstanceState;
 
-pub const MAGIC: &[u8; 8] = b"FJMFMUST";
+pub const MAGIC: &[u8; 8] = b"FMIXSTAT";
 pub const FORMAT_VERSION: u16 = 1;
 
 /// Everything an instance needs to continue exactly where it was.

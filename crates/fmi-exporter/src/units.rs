@@ -1,13 +1,40 @@
-//! SI unit definitions for `<UnitDefinitions>`: each unit's exponents of the
-//! base units, and the display units offered for it.
+//! Unit definitions for `<UnitDefinitions>`: each unit's exponents of the
+//! base units, and the display units offered for it. Each model's spec
+//! carries the table of the units its variables may name.
 
 /// Exponents of the SI base units (and rad) that make up a unit.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BaseUnit {
     pub kg: i32,
     pub m: i32,
     pub s: i32,
+    /// Ampere.
+    pub a: i32,
+    /// Kelvin.
+    pub k: i32,
+    pub mol: i32,
+    /// Candela.
+    pub cd: i32,
     pub rad: i32,
+}
+
+impl BaseUnit {
+    /// A dimensionless unit; set the exponents that differ with `..BaseUnit::NONE`.
+    pub const NONE: BaseUnit = BaseUnit { kg: 0, m: 0, s: 0, a: 0, k: 0, mol: 0, cd: 0, rad: 0 };
+
+    /// The exponents with their attribute names, in the order of the FMI schema.
+    pub fn exponents(&self) -> [(&'static str, i32); 8] {
+        [
+            ("kg", self.kg),
+            ("m", self.m),
+            ("s", self.s),
+            ("A", self.a),
+            ("K", self.k),
+            ("mol", self.mol),
+            ("cd", self.cd),
+            ("rad", self.rad),
+        ]
+    }
 }
 
 /// A display unit: value_in_display_unit = factor * value + offset.
@@ -24,40 +51,7 @@ pub struct Unit {
     pub display_units: &'static [DisplayUnit],
 }
 
-const DEGREES_PER_RADIAN: f64 = 180.0 / std::f64::consts::PI;
-
-const fn base(kg: i32, m: i32, s: i32, rad: i32) -> BaseUnit {
-    BaseUnit { kg, m, s, rad }
-}
-
-/// Every unit a model of this project may use. A variable naming a unit not
-/// listed here is caught by the XML generator's tests.
-pub const UNITS: &[Unit] = &[
-    Unit {
-        name: "rad",
-        base: base(0, 0, 0, 1),
-        display_units: &[DisplayUnit { name: "deg", factor: DEGREES_PER_RADIAN }],
-    },
-    Unit {
-        name: "rad/s",
-        base: base(0, 0, -1, 1),
-        display_units: &[DisplayUnit { name: "deg/s", factor: DEGREES_PER_RADIAN }],
-    },
-    Unit { name: "rad/s2", base: base(0, 0, -2, 1), display_units: &[] },
-    Unit { name: "rad/s3", base: base(0, 0, -3, 1), display_units: &[] },
-    Unit { name: "rad/s4", base: base(0, 0, -4, 1), display_units: &[] },
-    Unit { name: "1/s", base: base(0, 0, -1, 0), display_units: &[] },
-    Unit { name: "1/s2", base: base(0, 0, -2, 0), display_units: &[] },
-    Unit { name: "1/s3", base: base(0, 0, -3, 0), display_units: &[] },
-    Unit { name: "s", base: base(0, 0, 1, 0), display_units: &[DisplayUnit { name: "ms", factor: 1000.0 }] },
-    Unit { name: "kg", base: base(1, 0, 0, 0), display_units: &[] },
-    Unit { name: "m", base: base(0, 1, 0, 0), display_units: &[] },
-    Unit { name: "m/s2", base: base(0, 1, -2, 0), display_units: &[] },
-    Unit { name: "kg.m2", base: base(1, 2, 0, 0), display_units: &[] },
-    Unit { name: "N.m", base: base(1, 2, -2, 0), display_units: &[] },
-    Unit { name: "N.m/rad", base: base(1, 2, -2, -1), display_units: &[] },
-];
-
-pub fn find(name: &str) -> Option<&'static Unit> {
-    UNITS.iter().find(|u| u.name == name)
+/// The unit named `name` in `table`.
+pub fn find<'a>(table: &'a [Unit], name: &str) -> Option<&'a Unit> {
+    table.iter().find(|u| u.name == name)
 }

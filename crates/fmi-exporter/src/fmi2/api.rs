@@ -5,7 +5,7 @@
 //! the call is allowed, and runs the body under `catch_unwind`, so that no
 //! panic ever crosses into the host: a panic is logged and answered with
 //! `fmi2Fatal`. Which model an instance runs is chosen by the GUID that the
-//! host passes to `fmi2Instantiate`, from `crate::registry()`.
+//! host passes to `fmi2Instantiate`, from `crate::registry::models()` (the models `export_models!` names).
 //!
 //! Safety, for every exported function: the host passes arguments as the
 //! FMI 2.0 standard states (an instance pointer that `fmi2Instantiate`
@@ -17,8 +17,8 @@
 use super::instance::{BooleanValue, HostValue, INSTANCE_MAGIC, Instance, IntegerValue, Logger, RealValue};
 use super::state::Function;
 use super::types::*;
-use super::variables::format_number;
 use super::xml;
+use crate::variables::format_number;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
@@ -121,7 +121,7 @@ fn real_text(value: f64) -> String {
 /// instantiation does not render and hash the XML each time.
 fn registry_guids() -> &'static [String] {
     static GUIDS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
-    GUIDS.get_or_init(|| crate::registry().iter().map(|spec| xml::guid(spec)).collect())
+    GUIDS.get_or_init(|| crate::registry::models().iter().map(|spec| xml::guid(spec)).collect())
 }
 
 /// A slice from a C array; `None` if it is NULL while `n > 0`.
@@ -189,7 +189,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let name = text(instanceName).unwrap_or_default();
         let c_name = CString::new(name.clone()).unwrap_or_default();
         let refuse = |message: String| {
-            logger.send(&c_name, fmi2Error, super::logging::LogCategory::Error, &format!("fmi2Instantiate: {message}"));
+            logger.send(&c_name, fmi2Error, crate::logging::LogCategory::Error, &format!("fmi2Instantiate: {message}"));
             None
         };
         if name.is_empty() {
@@ -204,10 +204,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return refuse("fmuGUID is NULL".into());
         };
         let Some(spec) =
-            crate::registry().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s)
+            crate::registry::models().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s)
         else {
-            let known: Vec<String> =
-                crate::registry().iter().zip(registry_guids()).map(|(s, g)| format!("{} {g}", s.name)).collect();
+            let known: Vec<String> = crate::registry::models()
+                .iter()
+                .zip(registry_guids())
+                .map(|(s, g)| format!("{} {g}", s.name))
+                .collect();
             return refuse(format!(
                 "GUID {guid} belongs to no model of this binary (known: {}); the FMU's modelDescription.xml does not match its binary",
                 known.join(", ")
@@ -217,7 +220,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if instance.tracing() {
             instance.log(
                 fmi2OK,
-                super::logging::LogCategory::Calls,
+                crate::logging::LogCategory::Calls,
                 &format!(
                     "fmi2Instantiate(instanceName = \"{name}\", fmuType = {fmuType}, fmuGUID = \"{guid}\", \
                      loggingOn = {loggingOn}) -> instance of {}",
@@ -753,7 +756,7 @@ unsafe fn status_query<T>(
                     None => {
                         instance.log(
                             fmi2Discard,
-                            super::logging::LogCategory::Discard,
+                            crate::logging::LogCategory::Discard,
                             &format!(
                                 "{}: status kind {kind} is not available (steps are synchronous)",
                                 function.name()

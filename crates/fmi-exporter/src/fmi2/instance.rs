@@ -8,17 +8,17 @@
 //! integration fails returns `fmi2Discard` and enters `StepFailed` with the
 //! state as it was at the start of the step.
 
-use super::logging::{LogCategory, LogFilter};
-use super::model::{Model, ModelSpec, Values};
-use super::snapshot::{self, InstanceSnapshot};
 use super::state::{Function, InstanceState};
 use super::types::*;
-use super::variables::{Causality, Initial, Type, Variability, Variable, format_number};
+use crate::logging::{LogCategory, LogFilter};
+use crate::model::{Model, ModelSpec, Values};
+use crate::snapshot::{self, InstanceSnapshot};
+use crate::variables::{Causality, Initial, Type, Variability, Variable, format_number};
 use std::ffi::{CString, c_char, c_void};
 
 /// Written into every live instance and cleared when it is freed, so that a
 /// pointer that is not one of our instances is refused instead of used.
-pub const INSTANCE_MAGIC: u64 = 0x464a_4d5f_464d_5532; // "FJM_FMU2"
+pub const INSTANCE_MAGIC: u64 = u64::from_be_bytes(*b"FMIXINST");
 
 /// How far a host's communication point may lie from the instance's time:
 /// an absolute part for hosts that count time in integer nanoseconds (each

@@ -5,15 +5,12 @@
 //! `fmpy validate` in the Python tests and against the committed copies in
 //! `modelDescription/` by `cargo test`.
 
-use super::logging::LogCategory;
-use super::model::ModelSpec;
-use super::provenance::{self, GenerationTime};
-use super::units;
-use super::variables::{Causality, Dependencies, Initial, Type, Variable, format_number};
+use crate::logging::LogCategory;
+use crate::model::ModelSpec;
+use crate::provenance::GenerationTime;
+use crate::variables::{Causality, Dependencies, Initial, Type, Variable, format_number};
 use sha2::{Digest, Sha256};
 use std::fmt::Write;
-
-pub use super::provenance::GENERATION_TOOL;
 
 /// The `modelDescription.xml` of a model without `generationDateAndTime`:
 /// everything that follows from the code alone. This is what
@@ -130,11 +127,11 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
          generationTool=\"{tool}\"{generated} variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
         name = escape(spec.name),
         description = escape(spec.description),
-        author = escape(provenance::AUTHOR),
-        version = escape(provenance::VERSION),
-        copyright = escape(provenance::COPYRIGHT),
-        license = escape(provenance::LICENSE),
-        tool = GENERATION_TOOL,
+        author = escape(spec.provenance.author),
+        version = escape(spec.provenance.version),
+        copyright = escape(spec.provenance.copyright),
+        license = escape(spec.provenance.license),
+        tool = spec.provenance.generation_tool,
     );
     // Capabilities, stated honestly: see the README's table of functions.
     let _ = writeln!(
@@ -147,16 +144,14 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
         escape(spec.name)
     );
 
-    let mut used_units: Vec<&units::Unit> =
-        units::UNITS.iter().filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name))).collect();
+    let mut used_units: Vec<&crate::Unit> =
+        spec.units.iter().filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name))).collect();
     used_units.sort_by_key(|u| u.name);
     if !used_units.is_empty() {
         out.push_str("  <UnitDefinitions>\n");
         for unit in used_units {
             let _ = write!(out, "    <Unit name=\"{}\">\n      <BaseUnit", escape(unit.name));
-            for (name, exponent) in
-                [("kg", unit.base.kg), ("m", unit.base.m), ("s", unit.base.s), ("rad", unit.base.rad)]
-            {
+            for (name, exponent) in unit.base.exponents() {
                 if exponent != 0 {
                     let _ = write!(out, " {name}=\"{exponent}\"");
                 }

@@ -1,0 +1,73 @@
+//! Export Rust models as FMI co-simulation FMUs (FMI 2.0 today).
+//!
+//! Nothing in here knows about any particular model. A model is described
+//! once by a [`ModelSpec`] (its variables, units, default experiment,
+//! provenance and documentation) and implements [`Model`] (its behaviour on
+//! the value store). The FMU crate (a `cdylib`) names its models once with
+//! [`export_models!`]; from that one declaration this crate derives:
+//! - the FMI 2.0 `modelDescription.xml`, the GUID and the exported C API
+//!   with the state machine ([`fmi2`]);
+//! - FMU state snapshots in a versioned, checksummed format ([`snapshot`]);
+//! - with the feature `package`, the HTML documentation ([`docs`]) and the
+//!   `.fmu` archive ([`package`]).
+//!
+//! See `examples/dahlquist.rs` for a complete model in a few lines.
+
+#[cfg(feature = "package")]
+pub mod docs;
+pub mod fmi2;
+pub mod logging;
+pub mod model;
+pub mod numbers;
+#[cfg(feature = "package")]
+pub mod package;
+pub mod provenance;
+pub mod registry;
+pub mod snapshot;
+pub mod units;
+pub mod variables;
+
+pub use model::{DefaultExperiment, Model, ModelSpec, Values, VariableId};
+pub use provenance::Provenance;
+pub use units::{BaseUnit, DisplayUnit, Unit};
+pub use variables::{Causality, Dependencies, Initial, Type, Variability, Variable};
+
+/// The value reference type of FMI 2.0.
+pub type ValueReference = u32;
+
+/// Declares the variables of one model once: an enum whose discriminants are
+/// the value references, and `Enum::VARIABLES`, the table of their
+/// declarations in value-reference order.
+///
+/// ```ignore
+/// declare_variables! {
+///     pub enum PlantVar {
+///         Tau = Variable::real("tau", "Motor torque").input(0.0).unit("N.m"),
+///     }
+/// }
+/// ```
+#[macro_export]
+macro_rules! declare_variables {
+    ($vis:vis enum $Enum:ident { $( $Var:ident = $spec:expr ),* $(,)? }) => {
+        #[repr(u32)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        $vis enum $Enum { $( $Var ),* }
+
+        impl $Enum {
+            /// Every variable's declaration, indexed by value reference.
+            pub const VARIABLES: &'static [$crate::Variable] = &[
+                $( $crate::Variable { value_reference: $Enum::$Var as u32, ..$spec } ),*
+            ];
+
+            /// The variable's name, as in modelDescription.xml.
+            pub const fn name(self) -> &'static str {
+                Self::VARIABLES[self as usize].name
+            }
+        }
+
+        impl $crate::VariableId for $Enum {
+            #[inline]
+            fn index(self) -> usize { self as usize }
+        }
+    };
+}
