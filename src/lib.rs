@@ -12,13 +12,10 @@
 //! - [`ssp`]: a general SSP 1.0 writer (systems of FMUs, their connections
 //!   and parameter sets) that knows nothing of flexible joints either.
 
-pub mod control;
 pub mod models;
-pub mod physics;
 pub mod ssp;
 
-/// The compact number text of every message, shared with the exporter.
-pub use fmi_exporter::numbers;
+pub use flexjoint_dynamics::{control, numbers, physics};
 
 // The models this binary exports: `fmi2Instantiate` picks one by GUID.
 fmi_exporter::export_models!(

@@ -3,10 +3,11 @@
 //! interface for the same quantity), the conversions from the value store,
 //! and the sample-and-hold behaviour of a controller FMU.
 
-use crate::control::{ReferenceSample, SampleClock};
+use crate::control::{self, ReferenceSample, SampleClock};
 use crate::physics::FlexibleJointParams;
+use flexjoint_dynamics::parameter::Parameter;
 use fmi_exporter::snapshot::Reader;
-use fmi_exporter::{Model, Values, Variable};
+use fmi_exporter::{Model, Values, Variable, VariableId};
 use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting
@@ -31,37 +32,64 @@ pub const TORQUE: Variable =
 pub const TORQUE_COMMAND: Variable =
     Variable::real("tau_cmd", "Torque the law asks for, before the limit").feedthrough_output().unit("N.m");
 pub const TORQUE_LIMIT: Variable =
-    Variable::real("tau_max", "Torque limit: the applied torque is clamped to +-tau_max")
-        .parameter(10.0)
-        .above(0.0)
-        .unit("N.m");
-pub const SAMPLE_PERIOD: Variable = Variable::real(
-    "Ts",
+    parameter(control::TORQUE_LIMIT, "Torque limit: the applied torque is clamped to +-tau_max").unit("N.m");
+pub const SAMPLE_PERIOD: Variable = parameter(
+    control::SAMPLE_PERIOD,
     "Sample period of the digital controller: 0 = evaluated at every call (direct feedthrough); \
      > 0 = sampled at start time + n Ts and held",
 )
-.parameter(0.0)
 .fixed()
-.min(0.0)
 .unit("s")
 .display_unit("ms");
 
 // The plant model the law inverts; defaults equal the plant's so that model
 // mismatch is a deliberate choice.
-pub const MODEL_M: Variable = Variable::real("m", "Link mass assumed by the law").parameter(1.0).min(0.0).unit("kg");
-pub const MODEL_L: Variable =
-    Variable::real("l", "Centre-of-mass distance assumed by the law").parameter(1.0).min(0.0).unit("m");
-pub const MODEL_G: Variable = Variable::real("g", "Gravity assumed by the law").parameter(9.81).min(0.0).unit("m/s2");
+pub const MODEL_M: Variable = parameter(FlexibleJointParams::M, "Link mass assumed by the law").unit("kg");
+pub const MODEL_L: Variable = parameter(FlexibleJointParams::L, "Centre-of-mass distance assumed by the law").unit("m");
+pub const MODEL_G: Variable = parameter(FlexibleJointParams::G, "Gravity assumed by the law").unit("m/s2");
 pub const MODEL_I: Variable =
-    Variable::real("I", "Link inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
+    parameter(FlexibleJointParams::LINK_INERTIA, "Link inertia assumed by the law").unit("kg.m2");
 pub const MODEL_J: Variable =
-    Variable::real("J", "Motor inertia assumed by the law").parameter(1.0).above(0.0).unit("kg.m2");
+    parameter(FlexibleJointParams::MOTOR_INERTIA, "Motor inertia assumed by the law").unit("kg.m2");
 pub const MODEL_K: Variable =
-    Variable::real("k", "Joint stiffness assumed by the law").parameter(50.0).above(0.0).unit("N.m/rad");
+    parameter(FlexibleJointParams::STIFFNESS, "Joint stiffness assumed by the law").unit("N.m/rad");
 
-/// Plant parameters from the values of m, l, g, I, J, k, in that order.
-pub fn plant_params([m, l, g, link_inertia, motor_inertia, stiffness]: [f64; 6]) -> FlexibleJointParams {
-    FlexibleJointParams { m, l, g, link_inertia, motor_inertia, stiffness }
+/// The real, tunable FMU parameter of a parameter that flexjoint-dynamics
+/// declares: its name, start value and bounds are taken from there.
+pub const fn parameter(declared: Parameter, description: &'static str) -> Variable {
+    let mut variable = Variable::real(declared.name, description).parameter(declared.default);
+    if let Some(lower) = declared.lower {
+        variable = if lower.exclusive { variable.above(lower.value) } else { variable.min(lower.value) };
+    }
+    if let Some(upper) = declared.upper {
+        variable = if upper.exclusive { variable.below(upper.value) } else { variable.max(upper.value) };
+    }
+    variable
+}
+
+/// Which variables of an FMU hold the six plant parameters, by name (a
+/// positional list would let I and J be swapped unnoticed).
+pub struct PlantParameters<V> {
+    pub m: V,
+    pub l: V,
+    pub g: V,
+    pub link_inertia: V,
+    pub motor_inertia: V,
+    pub stiffness: V,
+}
+
+impl<V: VariableId> PlantParameters<V> {
+    /// The plant parameters held in `values`.
+    pub fn read(&self, values: &Values) -> FlexibleJointParams {
+        FlexibleJointParams {
+            m: values[self.m],
+            l: values[self.l],
+            g: values[self.g],
+            link_inertia: values[self.link_inertia],
+            motor_inertia: values[self.motor_inertia],
+            stiffness: values[self.stiffness],
+        }
+    }
 }
 
 /// A reference sample from the values of xd, dxd, d2xd, d3xd, d4xd.

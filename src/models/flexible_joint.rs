@@ -1,7 +1,7 @@
 //! The `FlexibleJoint` plant FMU: eq. (6) of the paper, integrated by RK4
 //! with the input torques held over each communication step.
 
-use super::common::plant_params;
+use super::common::{PlantParameters, parameter};
 use crate::physics::{FlexibleJointParams, Rk4, State};
 use fmi_exporter::declare_variables;
 use fmi_exporter::model::DefaultExperiment;
@@ -36,17 +36,16 @@ declare_variables! {
             .input(0.0).unit("N.m"),
         TauExt = Variable::real("tau_ext", "External disturbance torque on the link, held over each step")
             .input(0.0).unit("N.m"),
-        M = Variable::real("m", "Link mass").parameter(1.0).min(0.0).unit("kg"),
-        L = Variable::real("l", "Distance from the joint axis to the link's centre of mass")
-            .parameter(1.0).min(0.0).unit("m"),
-        G = Variable::real("g", "Gravitational acceleration").parameter(9.81).min(0.0).unit("m/s2"),
-        I = Variable::real("I", "Link inertia about the joint axis").parameter(1.0).above(0.0).unit("kg.m2"),
-        J = Variable::real("J", "Motor rotor inertia").parameter(1.0).above(0.0).unit("kg.m2"),
-        K = Variable::real("k", "Torsional stiffness of the joint").parameter(50.0).above(0.0).unit("N.m/rad"),
-        MaxStep = Variable::real(
-            "max_step",
+        M = parameter(FlexibleJointParams::M, "Link mass").unit("kg"),
+        L = parameter(FlexibleJointParams::L, "Distance from the joint axis to the link's centre of mass").unit("m"),
+        G = parameter(FlexibleJointParams::G, "Gravitational acceleration").unit("m/s2"),
+        I = parameter(FlexibleJointParams::LINK_INERTIA, "Link inertia about the joint axis").unit("kg.m2"),
+        J = parameter(FlexibleJointParams::MOTOR_INERTIA, "Motor rotor inertia").unit("kg.m2"),
+        K = parameter(FlexibleJointParams::STIFFNESS, "Torsional stiffness of the joint").unit("N.m/rad"),
+        MaxStep = parameter(
+            Rk4::MAX_STEP,
             "Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this"
-        ).parameter(1e-3).above(0.0).max(1.0).unit("s").display_unit("ms"),
+        ).unit("s").display_unit("ms"),
         Q1Start = Q1_0,
         Dq1Start = DQ1_0,
         Q2Start = Q2_0,
@@ -74,8 +73,11 @@ const STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
 /// The parameters of the initial state, in the order of STATE.
 pub const INITIAL_STATE: [Var; 4] = [Var::Q1Start, Var::Dq1Start, Var::Q2Start, Var::Dq2Start];
 
+const PARAMETERS: PlantParameters<Var> =
+    PlantParameters { m: Var::M, l: Var::L, g: Var::G, link_inertia: Var::I, motor_inertia: Var::J, stiffness: Var::K };
+
 fn params(values: &Values) -> FlexibleJointParams {
-    plant_params(values.read([Var::M, Var::L, Var::G, Var::I, Var::J, Var::K]))
+    PARAMETERS.read(values)
 }
 
 impl Model for FlexibleJointModel {

@@ -32,7 +32,7 @@ declare_variables! {
         Start = Variable::real("start", "Angle before the move (shape 2)").parameter(0.0).unit("rad").display_unit("deg"),
         End = Variable::real("end", "Angle after the move (shape 2)").parameter(1.0).unit("rad").display_unit("deg"),
         StartTime = Variable::real("start_time", "Time the move starts (shape 2)").parameter(0.0).unit("s"),
-        Duration = Variable::real("duration", "Duration of the move (shape 2)").parameter(2.0).above(0.0).unit("s"),
+        Duration = super::common::parameter(Trajectory::DURATION, "Duration of the move (shape 2)").unit("s"),
     }
 }
 

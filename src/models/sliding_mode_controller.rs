@@ -22,12 +22,12 @@ declare_variables! {
         TauCmd = TORQUE_COMMAND,
         Sigma = Variable::real("sigma", "Sliding variable sigma = alpha1 e1 + alpha2 e2 + alpha3 e3 + e4")
             .feedthrough_output().unit("rad/s3"),
-        Alpha1 = Variable::real("alpha1", "Coefficient of e1 in sigma").parameter(27.0).above(0.0).unit("1/s3"),
-        Alpha2 = Variable::real("alpha2", "Coefficient of e2 in sigma").parameter(27.0).above(0.0).unit("1/s2"),
-        Alpha3 = Variable::real("alpha3", "Coefficient of e3 in sigma; s^3 + alpha3 s^2 + alpha2 s + alpha1 must be Hurwitz")
-            .parameter(9.0).above(0.0).unit("1/s"),
-        Gamma = Variable::real("Gamma", "Reaching gain: sigma' = -Gamma sat(sigma / Phi)").parameter(1040.0).above(0.0).unit("rad/s4"),
-        Phi = Variable::real("Phi", "Boundary-layer width of sat(sigma / Phi)").parameter(1.0).above(0.0).unit("rad/s3"),
+        Alpha1 = parameter(SlidingModeGains::ALPHA1, "Coefficient of e1 in sigma").unit("1/s3"),
+        Alpha2 = parameter(SlidingModeGains::ALPHA2, "Coefficient of e2 in sigma").unit("1/s2"),
+        Alpha3 = parameter(SlidingModeGains::ALPHA3, "Coefficient of e3 in sigma; s^3 + alpha3 s^2 + alpha2 s + alpha1 must be Hurwitz")
+            .unit("1/s"),
+        Gamma = parameter(SlidingModeGains::GAMMA, "Reaching gain: sigma' = -Gamma sat(sigma / Phi)").unit("rad/s4"),
+        Phi = parameter(SlidingModeGains::PHI, "Boundary-layer width of sat(sigma / Phi)").unit("rad/s3"),
         TauMax = TORQUE_LIMIT,
         Ts = SAMPLE_PERIOD,
         M = MODEL_M,
@@ -55,14 +55,21 @@ struct SlidingMode;
 
 const MEASURED_STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
 const REFERENCE: [Var; 5] = [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd];
-const MODEL: [Var; 6] = [Var::M, Var::L, Var::G, Var::I, Var::J, Var::Stiffness];
+const MODEL: PlantParameters<Var> = PlantParameters {
+    m: Var::M,
+    l: Var::L,
+    g: Var::G,
+    link_inertia: Var::I,
+    motor_inertia: Var::J,
+    stiffness: Var::Stiffness,
+};
 
 fn controller(values: &Values) -> SlidingModeController {
     let [alpha1, alpha2, alpha3, gamma, phi] =
         values.read([Var::Alpha1, Var::Alpha2, Var::Alpha3, Var::Gamma, Var::Phi]);
     SlidingModeController {
         gains: SlidingModeGains { alpha1, alpha2, alpha3, gamma, phi },
-        model: plant_params(values.read(MODEL)),
+        model: MODEL.read(values),
         tau_max: values[Var::TauMax],
     }
 }

@@ -24,10 +24,10 @@ declare_variables! {
             .feedthrough_output().unit("rad/s"),
         Psi2 = Variable::real("psi2", "Middle manifold psi2 = x3 - phi2").feedthrough_output().unit("rad"),
         S1 = Variable::real("s1", "Inner manifold s1 = x4 - phi1").feedthrough_output().unit("rad/s"),
-        K = Variable::real("K", "Gain of the outer manifold (e1' = K e1 on it)").parameter(-31.0).below(0.0).unit("1/s"),
-        T1 = Variable::real("T1", "Time constant of s1").parameter(0.2).above(0.0).unit("s"),
-        T2 = Variable::real("T2", "Time constant of psi2").parameter(0.2).above(0.0).unit("s"),
-        T3 = Variable::real("T3", "Time constant of psi3").parameter(0.3).above(0.0).unit("s"),
+        K = parameter(SynergeticGains::K, "Gain of the outer manifold (e1' = K e1 on it)").unit("1/s"),
+        T1 = parameter(SynergeticGains::T1, "Time constant of s1").unit("s"),
+        T2 = parameter(SynergeticGains::T2, "Time constant of psi2").unit("s"),
+        T3 = parameter(SynergeticGains::T3, "Time constant of psi3").unit("s"),
         ExactTracking = Variable::boolean(
             "exact_tracking",
             "false: the paper's outer manifold psi3 = x2 - K (x1 - xd), which lags a moving reference; \
@@ -60,14 +60,21 @@ struct Synergetic;
 
 const MEASURED_STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
 const REFERENCE: [Var; 5] = [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd];
-const MODEL: [Var; 6] = [Var::M, Var::L, Var::G, Var::I, Var::J, Var::Stiffness];
+const MODEL: PlantParameters<Var> = PlantParameters {
+    m: Var::M,
+    l: Var::L,
+    g: Var::G,
+    link_inertia: Var::I,
+    motor_inertia: Var::J,
+    stiffness: Var::Stiffness,
+};
 
 fn controller(values: &Values) -> SynergeticController {
     let [k, t1, t2, t3] = values.read([Var::K, Var::T1, Var::T2, Var::T3]);
     SynergeticController {
         gains: SynergeticGains { k, t1, t2, t3 },
         manifold: if values.boolean(Var::ExactTracking) { OuterManifold::ExactTracking } else { OuterManifold::Paper },
-        model: plant_params(values.read(MODEL)),
+        model: MODEL.read(values),
         tau_max: values[Var::TauMax],
     }
 }

@@ -125,7 +125,7 @@ mod tests {
         // The HTML and the Markdown both take their cells from variable_row.
         let [on, free, positive] =
             [Var::On, Var::Free, Var::Positive].map(|v| variable_row(&Var::VARIABLES[v as usize]));
-        assert_eq!(on[7], "false or true");
+        assert_eq!(on[7], "false or true", "{}", Var::On.name());
         assert_eq!(free[7], "any finite value");
         assert_eq!(positive[7], "> 0");
     }

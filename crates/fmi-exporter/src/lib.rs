@@ -18,7 +18,6 @@ pub mod docs;
 pub mod fmi2;
 pub mod logging;
 pub mod model;
-pub mod numbers;
 #[cfg(feature = "package")]
 pub mod package;
 pub mod provenance;

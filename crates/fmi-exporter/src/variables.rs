@@ -279,9 +279,9 @@ impl Variable {
 }
 
 /// Shortest text that reads back as the same f64, as FMI's XML schema wants
-/// for xs:double (and compact in messages: see [`crate::numbers`]).
+/// for xs:double (and compact in messages: see the crate `number-text`).
 pub fn format_number(value: f64) -> String {
-    crate::numbers::compact(value)
+    number_text::compact(value)
 }
 
 #[cfg(test)]

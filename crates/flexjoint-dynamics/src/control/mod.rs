@@ -6,6 +6,7 @@
 //! laws share.
 
 use crate::numbers::Compact;
+use crate::parameter::Parameter;
 
 pub mod reference;
 pub mod sampling;
@@ -20,6 +21,14 @@ pub use sampling::SampleClock;
 pub use sliding_mode::{SlidingModeController, SlidingModeGains, SlidingModeOutput};
 pub use synergetic::{OuterManifold, SynergeticController, SynergeticGains, SynergeticOutput, SynergeticTerms};
 
+/// The torque limit tau_max (N m) of both laws: the applied torque is
+/// clamped to ±tau_max.
+pub const TORQUE_LIMIT: Parameter = Parameter::any("tau_max", 10.0).above(0.0);
+
+/// The sample period Ts (s) of a digital controller: 0 = evaluated at every
+/// call, > 0 = sampled and held ([`SampleClock`]).
+pub const SAMPLE_PERIOD: Parameter = Parameter::any("Ts", 0.0).at_least(0.0);
+
 /// Clamps `value` to [-limit, limit]. Unlike `f64::clamp` it never panics
 /// (a NaN limit lets the value through), and a NaN value stays NaN so a
 /// broken state is not hidden behind a plausible torque.
@@ -30,17 +39,6 @@ fn saturate(value: f64, limit: f64) -> f64 {
         -limit
     } else {
         value
-    }
-}
-
-/// Refuses `value` unless it is finite and `in_range`; the message names the
-/// parameter, its value and the valid range, like
-/// `FlexibleJointParams::validate`.
-fn require(name: &str, value: f64, in_range: bool, range: &str) -> Result<(), String> {
-    if in_range && value.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("parameter {name} = {} is invalid: it must be finite and {range}", Compact(value)))
     }
 }
 

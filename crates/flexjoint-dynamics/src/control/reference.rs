@@ -2,7 +2,8 @@
 //! derivatives in closed form: the synergetic law (variant B) and the sliding
 //! mode law need xd up to xd'''' (`docs/DERIVATION.md` §3, §4).
 
-use super::{require, require_finite};
+use super::require_finite;
+use crate::parameter::Parameter;
 
 /// The reference xd(t) and its first four time derivatives, exact.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -58,6 +59,9 @@ fn smooth_step(tau: f64) -> [f64; 5] {
 }
 
 impl Trajectory {
+    /// The duration of a point-to-point move (s): default and range.
+    pub const DURATION: Parameter = Parameter::any("duration", 2.0).above(0.0);
+
     /// The reference and its derivatives at time `t` (s).
     pub fn sample(&self, t: f64) -> ReferenceSample {
         match *self {
@@ -112,7 +116,7 @@ impl Trajectory {
                 require_finite("start", start)?;
                 require_finite("end", end)?;
                 require_finite("start_time", start_time)?;
-                require("duration", duration, duration > 0.0, "> 0")
+                Self::DURATION.check(duration)
             }
         }
     }

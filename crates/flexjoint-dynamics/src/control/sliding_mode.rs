@@ -7,8 +7,9 @@
 
 use super::reference::ReferenceSample;
 use super::tracking::TrackingErrors;
-use super::{require, require_finite, saturate};
+use super::{TORQUE_LIMIT, require_finite, saturate};
 use crate::numbers::Compact;
+use crate::parameter::Parameter;
 use crate::physics::{FlexibleJointParams, State};
 
 /// Gains of the sliding-mode law.
@@ -26,9 +27,27 @@ pub struct SlidingModeGains {
 }
 
 impl SlidingModeGains {
-    /// The paper's gains, (s + 3)^3 on the sliding surface, with the
-    /// boundary layer Phi = 1 that the paper leaves unstated.
-    pub const PAPER: Self = Self { alpha1: 27.0, alpha2: 27.0, alpha3: 9.0, gamma: 1040.0, phi: 1.0 };
+    /// alpha1: default and range (the polynomial's Hurwitz test in
+    /// [`SlidingModeController::validate`] is stronger).
+    pub const ALPHA1: Parameter = Parameter::any("alpha1", 27.0).above(0.0);
+    /// alpha2.
+    pub const ALPHA2: Parameter = Parameter::any("alpha2", 27.0).above(0.0);
+    /// alpha3.
+    pub const ALPHA3: Parameter = Parameter::any("alpha3", 9.0).above(0.0);
+    /// Gamma.
+    pub const GAMMA: Parameter = Parameter::any("Gamma", 1040.0).above(0.0);
+    /// Phi, with the boundary layer Phi = 1 that the paper leaves unstated.
+    pub const PHI: Parameter = Parameter::any("Phi", 1.0).above(0.0);
+
+    /// The paper's gains, (s + 3)^3 on the sliding surface: every gain at
+    /// its default.
+    pub const PAPER: Self = Self {
+        alpha1: Self::ALPHA1.default,
+        alpha2: Self::ALPHA2.default,
+        alpha3: Self::ALPHA3.default,
+        gamma: Self::GAMMA.default,
+        phi: Self::PHI.default,
+    };
 }
 
 /// The sliding-mode controller: gains, the plant model the law inverts, and
@@ -98,9 +117,9 @@ impl SlidingModeController {
     /// parameter(s) with their values and the valid range.
     pub fn validate(&self) -> Result<(), String> {
         let SlidingModeGains { alpha1, alpha2, alpha3, gamma, phi } = self.gains;
-        require_finite("alpha1", alpha1)?;
-        require_finite("alpha2", alpha2)?;
-        require_finite("alpha3", alpha3)?;
+        require_finite(SlidingModeGains::ALPHA1.name, alpha1)?;
+        require_finite(SlidingModeGains::ALPHA2.name, alpha2)?;
+        require_finite(SlidingModeGains::ALPHA3.name, alpha3)?;
         // Routh-Hurwitz for a monic cubic; alpha2 > 0 then follows.
         if !(alpha1 > 0.0 && alpha3 > 0.0 && alpha3 * alpha2 > alpha1) {
             return Err(format!(
@@ -112,9 +131,9 @@ impl SlidingModeController {
                 Compact(alpha3)
             ));
         }
-        require("Gamma", gamma, gamma > 0.0, "> 0")?;
-        require("Phi", phi, phi > 0.0, "> 0")?;
-        require("tau_max", self.tau_max, self.tau_max > 0.0, "> 0")?;
+        SlidingModeGains::GAMMA.check(gamma)?;
+        SlidingModeGains::PHI.check(phi)?;
+        TORQUE_LIMIT.check(self.tau_max)?;
         // The law divides by k/(I J); k, I, J > 0 keep it regular.
         self.model.validate()
     }

@@ -15,7 +15,8 @@
 
 use super::reference::ReferenceSample;
 use super::tracking::TrackingErrors;
-use super::{require, saturate};
+use super::{TORQUE_LIMIT, saturate};
+use crate::parameter::Parameter;
 use crate::physics::{FlexibleJointParams, State};
 
 /// Gains of the synergetic law.
@@ -32,8 +33,18 @@ pub struct SynergeticGains {
 }
 
 impl SynergeticGains {
-    /// The paper's gains.
-    pub const PAPER: Self = Self { k: -31.0, t1: 0.2, t2: 0.2, t3: 0.3 };
+    /// K: default (the paper's) and range.
+    pub const K: Parameter = Parameter::any("K", -31.0).below(0.0);
+    /// T1.
+    pub const T1: Parameter = Parameter::any("T1", 0.2).above(0.0);
+    /// T2.
+    pub const T2: Parameter = Parameter::any("T2", 0.2).above(0.0);
+    /// T3.
+    pub const T3: Parameter = Parameter::any("T3", 0.3).above(0.0);
+
+    /// The paper's gains: every gain at its default.
+    pub const PAPER: Self =
+        Self { k: Self::K.default, t1: Self::T1.default, t2: Self::T2.default, t3: Self::T3.default };
 }
 
 /// Choice of the outer manifold psi3.
@@ -149,11 +160,11 @@ impl SynergeticController {
     /// parameter with its value and valid range.
     pub fn validate(&self) -> Result<(), String> {
         let SynergeticGains { k, t1, t2, t3 } = self.gains;
-        require("K", k, k < 0.0, "< 0")?;
-        require("T1", t1, t1 > 0.0, "> 0")?;
-        require("T2", t2, t2 > 0.0, "> 0")?;
-        require("T3", t3, t3 > 0.0, "> 0")?;
-        require("tau_max", self.tau_max, self.tau_max > 0.0, "> 0")?;
+        SynergeticGains::K.check(k)?;
+        SynergeticGains::T1.check(t1)?;
+        SynergeticGains::T2.check(t2)?;
+        SynergeticGains::T3.check(t3)?;
+        TORQUE_LIMIT.check(self.tau_max)?;
         // The law divides by k and multiplies by J; k, I, J > 0 keep it regular.
         self.model.validate()
     }

@@ -52,6 +52,10 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
+    /// The largest sub-step max_step (s): default and range.
+    pub const MAX_STEP: crate::parameter::Parameter =
+        crate::parameter::Parameter::any("max_step", 1e-3).above(0.0).at_most(1.0);
+
     /// Number of equal sub-steps used for a step of length `h`.
     pub fn substeps(&self, h: f64) -> u64 {
         // The small relative slack keeps h = 1 ms with max_step = 1 ms at one

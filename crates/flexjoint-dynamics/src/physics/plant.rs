@@ -12,7 +12,7 @@
 //! `+ m g l sin q1` restoring term. `tau_ext` is an external disturbance
 //! torque acting on the link (zero in the paper).
 
-use crate::numbers::Compact;
+use crate::parameter::Parameter;
 
 /// State vector x = [q1, q1', q2, q2'] in rad and rad/s.
 pub type State = [f64; 4];
@@ -37,8 +37,28 @@ pub struct FlexibleJointParams {
 }
 
 impl FlexibleJointParams {
-    /// Table 1 of the paper.
-    pub const PAPER: Self = Self { m: 1.0, l: 1.0, g: 9.81, link_inertia: 1.0, motor_inertia: 1.0, stiffness: 50.0 };
+    /// The link mass m: default and range (Table 1 of the paper).
+    pub const M: Parameter = Parameter::any("m", 1.0).at_least(0.0);
+    /// The centre-of-mass distance l.
+    pub const L: Parameter = Parameter::any("l", 1.0).at_least(0.0);
+    /// Gravity g.
+    pub const G: Parameter = Parameter::any("g", 9.81).at_least(0.0);
+    /// The link inertia I.
+    pub const LINK_INERTIA: Parameter = Parameter::any("I", 1.0).above(0.0);
+    /// The motor inertia J.
+    pub const MOTOR_INERTIA: Parameter = Parameter::any("J", 1.0).above(0.0);
+    /// The joint stiffness k.
+    pub const STIFFNESS: Parameter = Parameter::any("k", 50.0).above(0.0);
+
+    /// Table 1 of the paper: every parameter at its default.
+    pub const PAPER: Self = Self {
+        m: Self::M.default,
+        l: Self::L.default,
+        g: Self::G.default,
+        link_inertia: Self::LINK_INERTIA.default,
+        motor_inertia: Self::MOTOR_INERTIA.default,
+        stiffness: Self::STIFFNESS.default,
+    };
 
     /// Gravity coefficient a = m g l / I (1/s^2).
     pub fn gravity_coefficient(&self) -> f64 {
@@ -87,20 +107,12 @@ impl FlexibleJointParams {
     /// Checks the physical admissibility of the parameters, naming the first
     /// offending one together with its valid range.
     pub fn validate(&self) -> Result<(), String> {
-        let checks: [(&str, f64, bool, &str); 6] = [
-            ("m", self.m, self.m >= 0.0, ">= 0"),
-            ("l", self.l, self.l >= 0.0, ">= 0"),
-            ("g", self.g, self.g >= 0.0, ">= 0"),
-            ("I", self.link_inertia, self.link_inertia > 0.0, "> 0"),
-            ("J", self.motor_inertia, self.motor_inertia > 0.0, "> 0"),
-            ("k", self.stiffness, self.stiffness > 0.0, "> 0"),
-        ];
-        for (name, value, ok, range) in checks {
-            if !(ok && value.is_finite()) {
-                return Err(format!("parameter {name} = {} is invalid: it must be finite and {range}", Compact(value)));
-            }
-        }
-        Ok(())
+        Self::M.check(self.m)?;
+        Self::L.check(self.l)?;
+        Self::G.check(self.g)?;
+        Self::LINK_INERTIA.check(self.link_inertia)?;
+        Self::MOTOR_INERTIA.check(self.motor_inertia)?;
+        Self::STIFFNESS.check(self.stiffness)
     }
 }
 
