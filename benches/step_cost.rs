@@ -514,7 +514,7 @@ fn main() {
             let t0 = Instant::now();
             let slave = Slave::instantiate(fmi, spec, c"instance");
             let t1 = Instant::now();
-            slave.free();
+            drop(slave);
             let t2 = Instant::now();
             black_box(fmi_exporter::fmi2::xml::guid(spec));
             let t3 = Instant::now();
@@ -623,7 +623,7 @@ fn accuracy(fmi: &'static Fmi, plant_params: &flexjoint_fmu::physics::FlexibleJo
             }
         }
         slave.terminate();
-        slave.free();
+        drop(slave);
         rows.push(Json::obj([
             ("h", Json::from(h)),
             ("max_step", Json::from(max_step)),

@@ -182,14 +182,10 @@ impl Counts {
     }
 }
 
-fn leak<T>(value: T) -> &'static T {
-    Box::leak(Box::new(value))
-}
-
 fn main() {
     let args = args();
     let steps: u64 = if args.quick { 1_000 } else { 10_000 };
-    let fmi = leak(Fmi::linked());
+    let fmi = Fmi::linked();
     let mut results: Vec<(String, Json)> = Vec::new();
 
     // Load libm and compute the GUIDs before anything is counted.
@@ -288,7 +284,7 @@ fn main() {
                 }
             });
             plant.terminate();
-            plant.free();
+            drop(plant);
             single.push(Json::obj([
                 ("name", Json::from(format!("plant.do_step h={h} max_step={max_step}"))),
                 ("fmu", Json::from("FlexibleJoint")),
@@ -317,7 +313,7 @@ fn main() {
             }
         });
         controller.terminate();
-        controller.free();
+        drop(controller);
         single.push(Json::obj([
             ("name", Json::from(format!("{}.set9_get_tau", law.key()))),
             ("fmu", Json::from(law.fmu())),
@@ -341,7 +337,7 @@ fn main() {
             }
         });
         reference.terminate();
-        reference.free();
+        drop(reference);
         single.push(Json::obj([
             ("name", Json::from("reference.step_get5 (sine)")),
             ("fmu", Json::from("Reference")),
@@ -365,10 +361,10 @@ fn main() {
         });
         let instantiate = Counts::of(|| {
             let other = Slave::instantiate(fmi, spec("FlexibleJoint"), c"other");
-            other.free();
+            drop(other);
         });
         plant.terminate();
-        plant.free();
+        drop(plant);
         controls
             .push(Json::obj([("name", Json::from("refused fmi2DoStep (logs an error)")), ("counts", refused.json(1))]));
         controls.push(Json::obj([

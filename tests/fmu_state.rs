@@ -6,9 +6,7 @@
 mod common;
 
 use common::*;
-use fmi_exporter::fmi2::api::*;
 use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::fmi2::types::*;
 use std::ptr;
 
 #[global_allocator]

@@ -22,10 +22,8 @@
 mod common;
 
 use common::*;
-use fmi_exporter::fmi2::api::*;
 use fmi_exporter::fmi2::instance::Instance;
 use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::fmi2::types::*;
 use std::collections::BTreeSet;
 use std::ffi::{CString, c_void};
 use std::path::Path;

@@ -19,10 +19,8 @@
 mod common;
 
 use common::*;
-use fmi_exporter::fmi2::api::*;
 use fmi_exporter::fmi2::instance::Instance;
 use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::fmi2::types::*;
 use fmi_exporter::{Causality, Initial, ModelSpec, Type, Variability, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
@@ -436,7 +434,7 @@ fn run_op(world: &mut World, op: &Op) {
                 INSTANCES.fetch_add(1, Ordering::Relaxed);
                 let spec = spec(model);
                 world.slots[slot] = Some(Slot {
-                    fmu: Fmu { c, model, log, time: 0.0 },
+                    fmu: Fmu::adopt(Fmi::linked(), spec, c, log),
                     model,
                     predicted: Predicted::fresh(spec),
                     states: Vec::new(),

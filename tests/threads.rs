@@ -7,8 +7,6 @@
 mod common;
 
 use common::*;
-use fmi_exporter::fmi2::api::*;
-use fmi_exporter::fmi2::types::*;
 use std::ptr;
 use std::sync::{Arc, Barrier};
 

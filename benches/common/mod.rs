@@ -1,295 +1,30 @@
 //! Shared by the two benchmark binaries (`step_cost`: timing through the
 //! dlopened `.so`; `step_counts`: allocations and sines/cosines through the
 //! crate's own exported functions):
-//! - [`Fmi`], the FMI 2.0 functions as a table of C function pointers, filled
-//!   either from a dlopened library or from the crate's exports;
-//! - [`Slave`] and [`ClosedLoop`], a minimal FMI master that makes exactly the
-//!   calls of `study/closed_loop.py`, in the same order;
+//! - [`Fmi`] and [`Slave`] from the workspace's one FMI host (crates/fmi2-host):
+//!   the FMI 2.0 functions as a table of C function pointers, filled either
+//!   from a dlopened library or from the crate's exports, and an instance;
+//! - [`ClosedLoop`], a minimal FMI master that makes exactly the calls of
+//!   `study/closed_loop.py`, in the same order;
 //! - [`DirectLoop`], the same computation called directly in Rust (the floor);
 //! - statistics and a small JSON writer.
-#![allow(dead_code)]
+// Each benchmark binary uses a different part of this module.
+#![allow(dead_code, unused_imports)]
 
 use flexjoint_fmu::control::{
     OuterManifold, ReferenceSample, SlidingModeController, SlidingModeGains, SynergeticController, SynergeticGains,
     Trajectory,
 };
 use flexjoint_fmu::physics::{FlexibleJointParams, Rk4, State};
-use fmi_exporter::fmi2::types::*;
-use fmi_exporter::{ModelSpec, Type};
-use std::ffi::{CStr, CString, c_void};
+use fmi_exporter::ModelSpec;
 use std::fmt::{self, Write as _};
-use std::sync::OnceLock;
 
-// Links benches/support/logger.c, whose two functions are declared below.
-use flexjoint_bench_support as _;
+// The workspace's one FMI host (crates/fmi2-host): the function table, the
+// C logger (which prints to stderr and counts) and the instance wrapper.
+pub use fmi2_host::{Fmi, guid, log_count, spec, start};
 
-// ---------------------------------------------------------------------------
-// The host's callbacks
-
-unsafe extern "C" {
-    /// `benches/support/logger.c`: prints to stderr and counts.
-    fn flexjoint_bench_logger(
-        environment: fmi2ComponentEnvironment,
-        instance_name: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-    fn flexjoint_bench_log_count() -> u64;
-    fn calloc(count: usize, size: usize) -> *mut c_void;
-    fn free(pointer: *mut c_void);
-}
-
-/// Messages the FMUs have sent to the logger so far (all instances).
-pub fn log_count() -> u64 {
-    unsafe { flexjoint_bench_log_count() }
-}
-
-struct Callbacks(fmi2CallbackFunctions);
-// SAFETY: the environment pointer is NULL and nothing is ever written.
-unsafe impl Sync for Callbacks {}
-
-/// What a standard host passes: a logger and the C allocator (the FMUs do
-/// not use the allocator, but FMI 2.0 asks for it).
-static CALLBACKS: Callbacks = Callbacks(fmi2CallbackFunctions {
-    logger: Some(flexjoint_bench_logger),
-    allocateMemory: Some(calloc),
-    freeMemory: Some(free),
-    stepFinished: None,
-    componentEnvironment: std::ptr::null_mut(),
-});
-
-// ---------------------------------------------------------------------------
-// The FMI functions
-
-pub type Instantiate = unsafe extern "C" fn(
-    fmi2String,
-    fmi2Type,
-    fmi2String,
-    fmi2String,
-    *const fmi2CallbackFunctions,
-    fmi2Boolean,
-    fmi2Boolean,
-) -> fmi2Component;
-pub type FreeInstance = unsafe extern "C" fn(fmi2Component);
-pub type SetupExperiment =
-    unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
-pub type Transition = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-pub type GetReal = unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status;
-pub type SetReal = unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> fmi2Status;
-pub type SetInteger =
-    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> fmi2Status;
-pub type SetBoolean =
-    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> fmi2Status;
-pub type DoStep = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-
-/// The FMI 2.0 functions a co-simulation master calls, as C function
-/// pointers: every call below goes through one of these, as in a host.
-pub struct Fmi {
-    pub instantiate: Instantiate,
-    pub free_instance: FreeInstance,
-    pub setup_experiment: SetupExperiment,
-    pub enter_initialization_mode: Transition,
-    pub exit_initialization_mode: Transition,
-    pub terminate: Transition,
-    pub get_real: GetReal,
-    pub set_real: SetReal,
-    pub set_integer: SetInteger,
-    pub set_boolean: SetBoolean,
-    pub do_step: DoStep,
-}
-
-impl Fmi {
-    /// The crate's own `extern "C"` exports, linked into this binary: the
-    /// same code as the `.so`, but running under this binary's global
-    /// allocator (and its `sin`/`cos`), which is what `step_counts` needs.
-    pub fn linked() -> Self {
-        use fmi_exporter::fmi2::api;
-        Fmi {
-            instantiate: api::fmi2Instantiate,
-            free_instance: api::fmi2FreeInstance,
-            setup_experiment: api::fmi2SetupExperiment,
-            enter_initialization_mode: api::fmi2EnterInitializationMode,
-            exit_initialization_mode: api::fmi2ExitInitializationMode,
-            terminate: api::fmi2Terminate,
-            get_real: api::fmi2GetReal,
-            set_real: api::fmi2SetReal,
-            set_integer: api::fmi2SetInteger,
-            set_boolean: api::fmi2SetBoolean,
-            do_step: api::fmi2DoStep,
-        }
-    }
-
-    /// The functions of a dlopened FMU binary, resolved by name as a host
-    /// does.
-    ///
-    /// # Safety
-    /// `library` must be an FMI 2.0 co-simulation binary and must stay
-    /// loaded as long as the table is used.
-    pub unsafe fn loaded(library: &libloading::Library) -> Result<Self, libloading::Error> {
-        unsafe {
-            Ok(Fmi {
-                instantiate: *library.get(b"fmi2Instantiate")?,
-                free_instance: *library.get(b"fmi2FreeInstance")?,
-                setup_experiment: *library.get(b"fmi2SetupExperiment")?,
-                enter_initialization_mode: *library.get(b"fmi2EnterInitializationMode")?,
-                exit_initialization_mode: *library.get(b"fmi2ExitInitializationMode")?,
-                terminate: *library.get(b"fmi2Terminate")?,
-                get_real: *library.get(b"fmi2GetReal")?,
-                set_real: *library.get(b"fmi2SetReal")?,
-                set_integer: *library.get(b"fmi2SetInteger")?,
-                set_boolean: *library.get(b"fmi2SetBoolean")?,
-                do_step: *library.get(b"fmi2DoStep")?,
-            })
-        }
-    }
-}
-
-#[inline(always)]
-fn check(status: fmi2Status, function: &'static str, model: &'static str) {
-    if status != fmi2Status::fmi2OK {
-        failed(status, function, model)
-    }
-}
-
-#[cold]
-#[inline(never)]
-fn failed(status: fmi2Status, function: &'static str, model: &'static str) -> ! {
-    panic!("{function} of {model} returned {status:?} (the logger's message is above)")
-}
-
-// ---------------------------------------------------------------------------
-// One FMU instance, driven as a host drives it
-
-pub fn spec(name: &str) -> &'static ModelSpec {
-    flexjoint_fmu::registry().iter().copied().find(|s| s.name == name).unwrap_or_else(|| panic!("no model {name}"))
-}
-
-/// The value reference of `name` in `spec`, looked up by name as a host
-/// reading modelDescription.xml does.
-pub fn vr(spec: &ModelSpec, name: &str) -> u32 {
-    spec.variables
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("{} has no variable {name}", spec.name))
-        .value_reference
-}
-
-/// The declared start value of `name` (the FMU's default).
-pub fn start(spec: &ModelSpec, name: &str) -> f64 {
-    spec.variables[vr(spec, name) as usize].start.unwrap_or_else(|| panic!("{name} has no start value"))
-}
-
-pub struct Slave {
-    pub fmi: &'static Fmi,
-    pub c: fmi2Component,
-    pub spec: &'static ModelSpec,
-}
-
-/// The GUID of `spec` as the crate computes it (`fmi2::xml::guid`), computed
-/// once per model so that what the host does is not counted as the FMU's.
-pub fn guid(spec: &ModelSpec) -> &'static CStr {
-    static GUIDS: OnceLock<Vec<(&'static str, CString)>> = OnceLock::new();
-    let guids = GUIDS.get_or_init(|| {
-        flexjoint_fmu::registry()
-            .iter()
-            .map(|s| (s.name, CString::new(fmi_exporter::fmi2::xml::guid(s)).unwrap()))
-            .collect()
-    });
-    guids.iter().find(|(name, _)| *name == spec.name).map(|(_, g)| g.as_c_str()).expect("model not in the registry")
-}
-
-impl Slave {
-    /// `fmi2Instantiate` (co-simulation, logging off) with the GUID that the
-    /// crate computes for `spec`.
-    pub fn instantiate(fmi: &'static Fmi, spec: &'static ModelSpec, instance_name: &CStr) -> Self {
-        let c = unsafe {
-            (fmi.instantiate)(
-                instance_name.as_ptr(),
-                fmi2CoSimulation,
-                guid(spec).as_ptr(),
-                c"file:///".as_ptr(),
-                &CALLBACKS.0,
-                fmi2False,
-                fmi2False,
-            )
-        };
-        assert!(
-            !c.is_null(),
-            "fmi2Instantiate({}) returned NULL: the library does not know the crate's GUID; \
-             rebuild it (scripts/build-fmus)",
-            spec.name
-        );
-        Slave { fmi, c, spec }
-    }
-
-    pub fn vr(&self, name: &str) -> u32 {
-        vr(self.spec, name)
-    }
-
-    pub fn setup_experiment(&self, start_time: f64) {
-        check(
-            unsafe { (self.fmi.setup_experiment)(self.c, fmi2False, 0.0, start_time, fmi2False, 0.0) },
-            "fmi2SetupExperiment",
-            self.spec.name,
-        );
-    }
-
-    pub fn enter_initialization_mode(&self) {
-        check(unsafe { (self.fmi.enter_initialization_mode)(self.c) }, "fmi2EnterInitializationMode", self.spec.name);
-    }
-
-    pub fn exit_initialization_mode(&self) {
-        check(unsafe { (self.fmi.exit_initialization_mode)(self.c) }, "fmi2ExitInitializationMode", self.spec.name);
-    }
-
-    /// Sets one variable by name with the setter of its declared type.
-    pub fn set(&self, name: &str, value: f64) {
-        let vr = [self.vr(name)];
-        let status = match self.spec.variables[vr[0] as usize].kind {
-            Type::Real => unsafe { (self.fmi.set_real)(self.c, vr.as_ptr(), 1, &value) },
-            Type::Integer => unsafe { (self.fmi.set_integer)(self.c, vr.as_ptr(), 1, &(value as fmi2Integer)) },
-            Type::Boolean => unsafe {
-                (self.fmi.set_boolean)(self.c, vr.as_ptr(), 1, &(if value != 0.0 { fmi2True } else { fmi2False }))
-            },
-        };
-        check(status, "fmi2Set*", self.spec.name);
-    }
-
-    #[inline(always)]
-    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) {
-        debug_assert_eq!(vrs.len(), out.len());
-        check(
-            unsafe { (self.fmi.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
-            "fmi2GetReal",
-            self.spec.name,
-        );
-    }
-
-    #[inline(always)]
-    pub fn set_real(&self, vrs: &[u32], values: &[f64]) {
-        debug_assert_eq!(vrs.len(), values.len());
-        check(
-            unsafe { (self.fmi.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) },
-            "fmi2SetReal",
-            self.spec.name,
-        );
-    }
-
-    #[inline(always)]
-    pub fn do_step(&self, t: f64, h: f64) {
-        check(unsafe { (self.fmi.do_step)(self.c, t, h, fmi2True) }, "fmi2DoStep", self.spec.name);
-    }
-
-    pub fn terminate(&self) {
-        check(unsafe { (self.fmi.terminate)(self.c) }, "fmi2Terminate", self.spec.name);
-    }
-
-    pub fn free(self) {
-        unsafe { (self.fmi.free_instance)(self.c) }
-    }
-}
+/// One FMU instance, driven as a host drives it.
+pub type Slave = fmi2_host::Fmu;
 
 // ---------------------------------------------------------------------------
 // The scenarios
@@ -547,7 +282,7 @@ impl ClosedLoop {
         [self.inputs[0], self.inputs[1], self.inputs[2], self.inputs[3]]
     }
 
-    pub fn finish(self) {
+    pub fn finish(mut self) {
         for s in [&self.reference, &self.controller, &self.plant] {
             s.terminate();
         }
