@@ -80,9 +80,14 @@ pub struct Instance {
     /// The stop time the host declared in fmi2SetupExperiment, if any.
     stop_time: Option<f64>,
     values: Values,
-    /// The values at the start of the current step, to put back if the step
-    /// is discarded (allocated once, so stepping allocates nothing).
-    values_before_step: Values,
+    /// The value references of the values the model computes (outputs and
+    /// locals): the only ones a step changes and the only ones that can be
+    /// non-finite (inputs and parameters are checked when set).
+    computed: Box<[fmi2ValueReference]>,
+    /// The computed values at the start of the current step, in the order
+    /// of `computed`, to put back if the step is discarded (allocated once,
+    /// so stepping allocates nothing).
+    computed_before_step: Box<[f64]>,
     /// Outputs that depend on inputs or time must be recomputed before the
     /// next read.
     outputs_stale: bool,
@@ -162,6 +167,16 @@ impl HostValue for BooleanValue {
     }
 }
 
+/// The value references of the variables a model computes: every one a
+/// host cannot set (outputs and locals).
+fn computed_value_references(spec: &ModelSpec) -> Box<[fmi2ValueReference]> {
+    spec.variables
+        .iter()
+        .filter(|v| !matches!(v.causality, Causality::Input | Causality::Parameter))
+        .map(|v| v.value_reference)
+        .collect()
+}
+
 impl Instance {
     pub fn new(spec: &'static ModelSpec, guid: String, name: CString, logger: Logger, logging_on: bool) -> Self {
         Self {
@@ -176,7 +191,8 @@ impl Instance {
             last_successful_time: 0.0,
             stop_time: None,
             values: Values::from_start_values(spec.variables),
-            values_before_step: Values::from_start_values(spec.variables),
+            computed: computed_value_references(spec),
+            computed_before_step: vec![0.0; computed_value_references(spec).len()].into(),
             outputs_stale: true,
             non_finite: None,
             model: (spec.create)(),
@@ -314,7 +330,6 @@ impl Instance {
         self.last_successful_time = 0.0;
         self.stop_time = None;
         self.values = Values::from_start_values(self.spec.variables);
-        self.values_before_step = self.values.clone();
         self.model = (self.spec.create)();
         self.outputs_stale = true;
         self.non_finite = None;
@@ -403,7 +418,8 @@ impl Instance {
     /// and parameters are checked when set, so this finds a computed output
     /// that the model could not compute (absurd inputs or parameters).
     fn first_non_finite(&self) -> Option<fmi2ValueReference> {
-        self.values.as_slice().iter().position(|v| !v.is_finite()).map(|index| index as fmi2ValueReference)
+        let values = self.values.as_slice();
+        self.computed.iter().copied().find(|&vr| !values[vr as usize].is_finite())
     }
 
     /// Why `vr` could not be computed: its value and what it was computed
@@ -552,7 +568,9 @@ impl Instance {
         // Bring feedthrough outputs up to date so that what the step starts
         // from is what the host could have read.
         self.refresh_outputs();
-        self.values_before_step.as_mut_slice().copy_from_slice(self.values.as_slice());
+        for (kept, &vr) in self.computed_before_step.iter_mut().zip(&self.computed) {
+            *kept = self.values.as_slice()[vr as usize];
+        }
         let outcome = match self.non_finite {
             Some(vr) => Err(self.non_finite_reason(vr)),
             None => self.model.do_step(&mut self.values, current_communication_point, step).and_then(|()| {
@@ -576,7 +594,10 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn discard_step(&mut self, from: f64, step: f64, reason: &str) -> fmi2Status {
-        self.values.as_mut_slice().copy_from_slice(self.values_before_step.as_slice());
+        let values = self.values.as_mut_slice();
+        for (&kept, &vr) in self.computed_before_step.iter().zip(&self.computed) {
+            values[vr as usize] = kept;
+        }
         self.state = InstanceState::StepFailed;
         self.log(
             fmi2Status::fmi2Discard,

@@ -63,6 +63,7 @@ impl Rk4 {
     /// On error `x` is unchanged. Takes bounded time: at most
     /// [`MAX_SUBSTEPS`] sub-steps, and it stops at the first sub-step whose
     /// result is not finite (a non-finite state never becomes finite again).
+    #[inline]
     pub fn step(&self, x: &mut State, h: f64, f: impl Fn(&State) -> State) -> Result<(), StepError> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(StepError::InvalidStepSize(h));

@@ -1,0 +1,401 @@
+/*
+ * Cost of one closed-loop communication step (Reference -> controller ->
+ * FlexibleJoint, h = 1 ms) through the FMI 2.0 C API of the built FMUs, in
+ * the call orders real hosts use, beside the same arithmetic written in
+ * plain C in this file, all in one binary (compile at -O3; scripts/bench).
+ *
+ *   gauss-seidel  reference doStep and get; plant get; controller set its 9
+ *                 inputs, doStep, get tau; plant set tau, doStep (fmpy's and
+ *                 OMSimulator's masters, most hand-written ones);
+ *   project       plant get, reference get, controller set and get, plant
+ *                 set tau, then every doStep (study/closed_loop.py);
+ *   plain-c       the reference sine, the law and one RK4 step of the plant,
+ *                 computed here directly: the floor an FMU cannot beat.
+ *
+ * Every variant runs the paper's tracking case (the FMUs' defaults: sin(0.5 t)
+ * from rest) for STEPS steps per round; rounds interleave the variants so
+ * that the machine's load hits all alike. Prints one JSON object.
+ *
+ * Usage: closed_loop_cost <fmu-dir> <rounds>, where <fmu-dir> holds, per
+ * model, <Model>/binaries/linux64/<Model>.so (extracted from the .fmu) and
+ * <Model>/interface.txt ("guid <GUID>" and "vr <name> <value reference>"
+ * lines, written from modelDescription.xml by scripts/bench).
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fmi2Functions.h"
+
+#define STEPS 10000
+#define H 1e-3
+
+/* ------------------------------------------------------------------ */
+/* The same arithmetic in plain C: the project's own code, written for
+ * this benchmark from docs/DERIVATION.md (not generated from the Rust). */
+
+typedef struct { double m, l, g, I, J, k; } Plant;
+static const Plant PAPER = {1.0, 1.0, 9.81, 1.0, 1.0, 50.0};
+
+static void derivative(const Plant *p, const double x[4], double tau, double out[4]) {
+    double spring = p->k * (x[0] - x[2]);
+    out[0] = x[1];
+    out[1] = (-p->m * p->g * p->l * sin(x[0]) - spring) / p->I;
+    out[2] = x[3];
+    out[3] = (spring + tau) / p->J;
+}
+
+static void rk4(const Plant *p, double x[4], double tau, double h) {
+    double k1[4], k2[4], k3[4], k4[4], y[4];
+    derivative(p, x, tau, k1);
+    for (int i = 0; i < 4; i++) y[i] = x[i] + 0.5 * h * k1[i];
+    derivative(p, y, tau, k2);
+    for (int i = 0; i < 4; i++) y[i] = x[i] + 0.5 * h * k2[i];
+    derivative(p, y, tau, k3);
+    for (int i = 0; i < 4; i++) y[i] = x[i] + h * k3[i];
+    derivative(p, y, tau, k4);
+    for (int i = 0; i < 4; i++) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+/* xd = sin(0.5 t) and its four derivatives. */
+static void reference(double t, double r[5]) {
+    const double w = 0.5;
+    double s = sin(w * t), c = cos(w * t);
+    r[0] = s;
+    r[1] = w * c;
+    r[2] = -w * w * s;
+    r[3] = -w * w * w * c;
+    r[4] = w * w * w * w * s;
+}
+
+static double limit(double v, double max) { return v > max ? max : (v < -max ? -max : v); }
+
+/* Tracking errors e1..e4 and the terms both laws share. */
+typedef struct { double a, b, sin1, cos1, f1, e1, e2, e3, e4; } Errors;
+
+static Errors errors(const Plant *p, const double x[4], const double r[5]) {
+    Errors e;
+    e.a = p->m * p->g * p->l / p->I;
+    e.b = p->k / p->I;
+    e.sin1 = sin(x[0]);
+    e.cos1 = cos(x[0]);
+    e.f1 = -e.a * e.sin1 - e.b * (x[0] - x[2]);
+    double df1 = -(e.a * e.cos1 + e.b) * x[1] + e.b * x[3];
+    e.e1 = x[0] - r[0];
+    e.e2 = x[1] - r[1];
+    e.e3 = e.f1 - r[2];
+    e.e4 = df1 - r[3];
+    return e;
+}
+
+/* Synergetic law on the paper's outer manifold, K = -31, T1 = T2 = 0.2, T3 = 0.3. */
+static double synergetic(const Plant *p, const double x[4], const double r[5]) {
+    const double K = -31.0, T1 = 0.2, T2 = 0.2, T3 = 0.3, TAU_MAX = 10.0;
+    Errors e = errors(p, x, r);
+    double c0 = K / T3, c1 = K - 1.0 / T3;
+    double w = -r[1] / T3, dw = -r[2] / T3, ddw = -r[3] / T3;
+    double v = c0 * e.e1 + c1 * e.e2 + w;
+    double ratio = e.a / e.b;
+    double phi2 = x[0] + ratio * e.sin1 + v / e.b;
+    double psi2 = x[2] - phi2;
+    double dphi2 = x[1] * (1.0 + ratio * e.cos1) + (c0 * e.e2 + c1 * e.e3 + dw) / e.b;
+    double ddphi2 = e.f1 * (1.0 + ratio * e.cos1) - ratio * x[1] * x[1] * e.sin1 + (c0 * e.e3 + c1 * e.e4 + ddw) / e.b;
+    double phi1 = dphi2 - psi2 / T2;
+    double s1 = x[3] - phi1;
+    double dphi1 = ddphi2 - (x[3] - dphi2) / T2;
+    double tau_cmd = -p->k * (x[0] - x[2]) + p->J * (dphi1 - s1 / T1);
+    return limit(tau_cmd, TAU_MAX);
+}
+
+/* Sliding mode law, sigma = 27 e1 + 27 e2 + 9 e3 + e4, Gamma = 1040, Phi = 1. */
+static double sliding_mode(const Plant *p, const double x[4], const double r[5]) {
+    const double A1 = 27.0, A2 = 27.0, A3 = 9.0, GAMMA = 1040.0, PHI = 1.0, TAU_MAX = 10.0;
+    Errors e = errors(p, x, r);
+    double spring_acceleration = p->k / p->J * (x[0] - x[2]);
+    double f1_rate = e.a * x[1] * x[1] * e.sin1 - (e.a * e.cos1 + e.b) * e.f1 + e.b * spring_acceleration;
+    double sigma = A1 * e.e1 + A2 * e.e2 + A3 * e.e3 + e.e4;
+    double drift = A1 * e.e2 + A2 * e.e3 + A3 * e.e4 + f1_rate - r[4];
+    double tau_cmd = (-GAMMA * limit(sigma / PHI, 1.0) - drift) / (e.b / p->J);
+    return limit(tau_cmd, TAU_MAX);
+}
+
+typedef double (*Law)(const Plant *, const double *, const double *);
+
+/* The whole closed loop in plain C; returns the final q1 (kept live). */
+static double plain_loop(Law law) {
+    double x[4] = {0, 0, 0, 0}, r[5];
+    for (int n = 0; n < STEPS; n++) {
+        double t = n * H;
+        reference(t, r);
+        double tau = law(&PAPER, x, r);
+        rk4(&PAPER, x, tau, H);
+    }
+    return x[0];
+}
+
+/* ------------------------------------------------------------------ */
+/* A host of the built FMUs */
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
+    (void)env;
+    va_list args;
+    va_start(args, message);
+    fprintf(stderr, "[%s %d %s] ", name, (int)status, category);
+    vfprintf(stderr, message, args);
+    fputc('\n', stderr);
+    va_end(args);
+}
+
+static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
+
+typedef struct {
+    void *library;
+    fmi2Component c;
+    char guid[128];
+    char names[64][32];
+    unsigned vrs[64];
+    int count;
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2GetRealTYPE *get;
+    fmi2SetRealTYPE *set;
+    fmi2DoStepTYPE *step;
+} Fmu;
+
+static void *symbol(void *library, const char *name) {
+    void *p = dlsym(library, name);
+    if (!p) {
+        fprintf(stderr, "missing %s\n", name);
+        exit(2);
+    }
+    return p;
+}
+
+static void load(Fmu *f, const char *dir, const char *model) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s/interface.txt", dir, model);
+    FILE *file = fopen(path, "r");
+    if (!file) {
+        fprintf(stderr, "cannot read %s\n", path);
+        exit(2);
+    }
+    char word[16];
+    f->count = 0;
+    while (fscanf(file, "%15s", word) == 1) {
+        if (strcmp(word, "guid") == 0) {
+            if (fscanf(file, "%127s", f->guid) != 1) exit(2);
+        } else if (fscanf(file, "%31s %u", f->names[f->count], &f->vrs[f->count]) == 2 && f->count < 63) {
+            f->count++;
+        }
+    }
+    fclose(file);
+    /* RTLD_LOCAL: the four libraries export the same symbols. */
+    snprintf(path, sizeof path, "%s/%s/binaries/linux64/%s.so", dir, model, model);
+    f->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!f->library) {
+        fprintf(stderr, "%s\n", dlerror());
+        exit(2);
+    }
+    f->instantiate = symbol(f->library, "fmi2Instantiate");
+    f->free_instance = symbol(f->library, "fmi2FreeInstance");
+    f->setup = symbol(f->library, "fmi2SetupExperiment");
+    f->enter = symbol(f->library, "fmi2EnterInitializationMode");
+    f->exit_init = symbol(f->library, "fmi2ExitInitializationMode");
+    f->get = symbol(f->library, "fmi2GetReal");
+    f->set = symbol(f->library, "fmi2SetReal");
+    f->step = symbol(f->library, "fmi2DoStep");
+}
+
+static unsigned vr(const Fmu *f, const char *name) {
+    for (int i = 0; i < f->count; i++)
+        if (strcmp(f->names[i], name) == 0) return f->vrs[i];
+    fprintf(stderr, "no variable %s\n", name);
+    exit(2);
+}
+
+static void check(fmi2Status status, const char *what) {
+    if (status != fmi2OK) {
+        fprintf(stderr, "%s returned %d\n", what, (int)status);
+        exit(3);
+    }
+}
+
+static void start(Fmu *f, const char *name) {
+    f->c = f->instantiate(name, fmi2CoSimulation, f->guid, "", &CALLBACKS, fmi2False, fmi2False);
+    if (!f->c) {
+        fprintf(stderr, "fmi2Instantiate of %s failed\n", name);
+        exit(3);
+    }
+    check(f->setup(f->c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    check(f->enter(f->c), "fmi2EnterInitializationMode");
+    check(f->exit_init(f->c), "fmi2ExitInitializationMode");
+}
+
+typedef struct {
+    Fmu *reference, *controller, *plant;
+    unsigned state_vr[4], reference_vr[5], input_vr[9], tau_vr, plant_tau_vr;
+} Loop;
+
+static void instantiate_loop(Loop *loop) {
+    start(loop->reference, "reference");
+    start(loop->controller, "controller");
+    start(loop->plant, "plant");
+}
+
+static void free_loop(Loop *loop) {
+    loop->reference->free_instance(loop->reference->c);
+    loop->controller->free_instance(loop->controller->c);
+    loop->plant->free_instance(loop->plant->c);
+}
+
+/* Gauss-Seidel: each FMU is brought to t + h before its outputs feed the next. */
+static double gauss_seidel_loop(Loop *l) {
+    double x[4], in[9], tau;
+    for (int n = 0; n < STEPS; n++) {
+        double t = n * H;
+        Fmu *r = l->reference, *c = l->controller, *p = l->plant;
+        check(r->step(r->c, t, H, fmi2True), "reference doStep");
+        check(r->get(r->c, l->reference_vr, 5, in + 4), "reference get");
+        check(p->get(p->c, l->state_vr, 4, x), "plant get");
+        memcpy(in, x, sizeof x);
+        check(c->set(c->c, l->input_vr, 9, in), "controller set");
+        check(c->step(c->c, t, H, fmi2True), "controller doStep");
+        check(c->get(c->c, &l->tau_vr, 1, &tau), "controller get");
+        check(p->set(p->c, &l->plant_tau_vr, 1, &tau), "plant set");
+        check(p->step(p->c, t, H, fmi2True), "plant doStep");
+    }
+    check(l->plant->get(l->plant->c, l->state_vr, 4, x), "plant get");
+    return x[0];
+}
+
+/* The project's order: exchange everything at t, then step every FMU. */
+static double project_loop(Loop *l) {
+    double x[4], in[9], tau;
+    for (int n = 0; n < STEPS; n++) {
+        double t = n * H;
+        Fmu *r = l->reference, *c = l->controller, *p = l->plant;
+        check(p->get(p->c, l->state_vr, 4, x), "plant get");
+        check(r->get(r->c, l->reference_vr, 5, in + 4), "reference get");
+        memcpy(in, x, sizeof x);
+        check(c->set(c->c, l->input_vr, 9, in), "controller set");
+        check(c->get(c->c, &l->tau_vr, 1, &tau), "controller get");
+        check(p->set(p->c, &l->plant_tau_vr, 1, &tau), "plant set");
+        check(r->step(r->c, t, H, fmi2True), "reference doStep");
+        check(c->step(c->c, t, H, fmi2True), "controller doStep");
+        check(p->step(p->c, t, H, fmi2True), "plant doStep");
+    }
+    check(l->plant->get(l->plant->c, l->state_vr, 4, x), "plant get");
+    return x[0];
+}
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int compare(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* A variant's best and median nanoseconds per step over the rounds. */
+typedef struct {
+    const char *name;
+    double *ns;
+    double final_q1;
+} Variant;
+
+static void summary(const Variant *v, int rounds, double *best, double *median) {
+    double *sorted = malloc(rounds * sizeof(double));
+    memcpy(sorted, v->ns, rounds * sizeof(double));
+    qsort(sorted, rounds, sizeof(double), compare);
+    *best = sorted[0];
+    *median = rounds % 2 ? sorted[rounds / 2] : 0.5 * (sorted[rounds / 2 - 1] + sorted[rounds / 2]);
+    free(sorted);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s <fmu-dir> <rounds>\n", argv[0]);
+        return 2;
+    }
+    int rounds = atoi(argv[2]);
+    if (rounds < 1) rounds = 1;
+    Fmu reference, plant, controllers[2];
+    const char *controller_names[2] = {"SynergeticController", "SlidingModeController"};
+    const char *labels[2] = {"synergetic", "sliding_mode"};
+    Law laws[2] = {synergetic, sliding_mode};
+    load(&reference, argv[1], "Reference");
+    load(&plant, argv[1], "FlexibleJoint");
+    for (int i = 0; i < 2; i++) load(&controllers[i], argv[1], controller_names[i]);
+
+    /* One instantiation timed on its own: the first in the process. */
+    double t0 = now();
+    fmi2Component first = plant.instantiate("first", fmi2CoSimulation, plant.guid, "", &CALLBACKS, fmi2False, fmi2False);
+    double first_instantiate_us = 1e6 * (now() - t0);
+    plant.free_instance(first);
+    t0 = now();
+    first = plant.instantiate("second", fmi2CoSimulation, plant.guid, "", &CALLBACKS, fmi2False, fmi2False);
+    double second_instantiate_us = 1e6 * (now() - t0);
+    plant.free_instance(first);
+
+    printf("{\n  \"steps_per_round\": %d,\n  \"rounds\": %d,\n", STEPS, rounds);
+    printf("  \"first_instantiate_us\": %.2f,\n  \"second_instantiate_us\": %.2f,\n", first_instantiate_us,
+           second_instantiate_us);
+    printf("  \"controllers\": {\n");
+    for (int i = 0; i < 2; i++) {
+        Loop loop = {.reference = &reference, .controller = &controllers[i], .plant = &plant};
+        const char *states[4] = {"q1", "dq1", "q2", "dq2"};
+        const char *refs[5] = {"xd", "dxd", "d2xd", "d3xd", "d4xd"};
+        for (int k = 0; k < 4; k++) loop.state_vr[k] = vr(&plant, states[k]);
+        for (int k = 0; k < 5; k++) loop.reference_vr[k] = vr(&reference, refs[k]);
+        for (int k = 0; k < 4; k++) loop.input_vr[k] = vr(&controllers[i], states[k]);
+        for (int k = 0; k < 5; k++) loop.input_vr[4 + k] = vr(&controllers[i], refs[k]);
+        loop.tau_vr = vr(&controllers[i], "tau");
+        loop.plant_tau_vr = vr(&plant, "tau");
+
+        Variant variants[3] = {{.name = "gauss_seidel"}, {.name = "project_order"}, {.name = "plain_c"}};
+        for (int v = 0; v < 3; v++) variants[v].ns = calloc(rounds, sizeof(double));
+        for (int round = 0; round < rounds; round++) {
+            for (int v = 0; v < 3; v++) {
+                double started;
+                if (v < 2) {
+                    instantiate_loop(&loop);
+                    started = now();
+                    variants[v].final_q1 = v == 0 ? gauss_seidel_loop(&loop) : project_loop(&loop);
+                    variants[v].ns[round] = 1e9 * (now() - started) / STEPS;
+                    free_loop(&loop);
+                } else {
+                    started = now();
+                    variants[v].final_q1 = plain_loop(laws[i]);
+                    variants[v].ns[round] = 1e9 * (now() - started) / STEPS;
+                }
+            }
+        }
+        double plain_best, plain_median;
+        summary(&variants[2], rounds, &plain_best, &plain_median);
+        printf("    \"%s\": {\n", labels[i]);
+        for (int v = 0; v < 3; v++) {
+            double best, median;
+            summary(&variants[v], rounds, &best, &median);
+            printf("      \"%s\": {\"best_ns\": %.2f, \"median_ns\": %.2f, \"ratio_best\": %.3f, "
+                   "\"ratio_median\": %.3f, \"final_q1\": %.17g}%s\n",
+                   variants[v].name, best, median, best / plain_best, median / plain_median, variants[v].final_q1,
+                   v < 2 ? "," : "");
+            free(variants[v].ns);
+        }
+        printf("    }%s\n", i == 0 ? "," : "");
+    }
+    printf("  }\n}\n");
+    return 0;
+}
