@@ -1,0 +1,134 @@
+"""One run of the design and one task of runs, as a Dask worker executes them.
+
+A worker process keeps one `study.closed_loop.ClosedLoop` per controller FMU
+(per thread): the FMUs are extracted and instantiated once, and every run
+after the first starts with fmi2Reset. A run that fails (fmi2Discard from a
+diverging plant, a refused parameter, any exception) is a row with its
+outcome, never an exception out of the task.
+"""
+from __future__ import annotations
+
+import math
+import os
+import socket
+import threading
+import time
+from functools import lru_cache
+
+import numpy as np
+
+from study.cases import CASES, CONTROLLERS, scenario
+from study.closed_loop import ClosedLoop, Scenario, start_value
+from study.metrics import BAND, largest_error_after, peak_abs, saturated_time, settling_time, total_variation
+from study.robustness.design import DISTURBANCES, MISMATCHED, RunSpec, Task
+
+STATE_BOUND = 100.0
+"""A run is stable if it completes and every state stays below this in
+magnitude [rad, rad/s]; a plant the controller lets run away passes it."""
+
+METRICS = ("settled", "settling_time_s", "steady_error_rad", "peak_abs_tau_Nm", "saturated_time_s",
+           "torque_total_variation_Nm", "stable", "max_abs_state")
+"""The metrics of a run (the table's columns besides the run's description)."""
+
+
+@lru_cache(maxsize=None)
+def model_values(controller_fmu: str) -> dict[str, float]:
+    """The controller's model of the plant (its parameters' start values)."""
+    return {name: start_value(controller_fmu, name) for name in MISMATCHED}
+
+
+@lru_cache(maxsize=None)
+def torque_limit(controller_fmu: str) -> float:
+    return start_value(controller_fmu, "tau_max")
+
+
+def plant_parameters(spec: RunSpec) -> dict[str, float]:
+    """The plant's k, I, J, m, l: the controller's model times (1 + delta)."""
+    model = model_values(CONTROLLERS[spec.controller].fmu)
+    return {name: model[name] * (1.0 + delta) for name, delta in zip(MISMATCHED, spec.mismatch)}
+
+
+def scenario_of(spec: RunSpec) -> Scenario:
+    """The co-simulation of a run: the paper's case and controller (study/cases.py)."""
+    run = scenario(CASES[spec.case], CONTROLLERS[spec.controller], Ts=spec.Ts)
+    run.plant_parameters = plant_parameters(spec)
+    run.tau_ext = DISTURBANCES[spec.disturbance]
+    return run
+
+
+def metrics_of(series: dict, tau_max: float) -> dict:
+    """The metrics of a completed run, from study/metrics.py: with e = q1 - xd,
+    settling into the band (None: never), steady error = max |e| over the
+    last half of the run (the last 10 s of the 20 s tracking case, as in
+    the main job), peak |tau|, time at the limit, torque total variation,
+    the largest |state|."""
+    time_, error, tau = series["time"], series["q1"] - series["xd"], series["tau"]
+    settle = settling_time(time_, error, BAND)
+    largest_state = max(peak_abs(series[name]) for name in ("q1", "dq1", "q2", "dq2"))
+    return {
+        "settled": settle is not None,
+        "settling_time_s": math.nan if settle is None else settle,
+        "steady_error_rad": largest_error_after(time_, error, None, window=(time_[-1] - time_[0]) / 2),
+        "peak_abs_tau_Nm": peak_abs(tau),
+        "saturated_time_s": saturated_time(time_, series["tau_cmd"], tau_max),
+        "torque_total_variation_Nm": total_variation(tau),
+        "stable": bool(np.isfinite(largest_state) and largest_state <= STATE_BOUND),
+        "max_abs_state": largest_state,
+    }
+
+
+FAILED = {"settled": False, "settling_time_s": math.nan, "steady_error_rad": math.nan, "peak_abs_tau_Nm": math.nan,
+          "saturated_time_s": math.nan, "torque_total_variation_Nm": math.nan, "stable": False,
+          "max_abs_state": math.nan}
+
+
+_local = threading.local()
+
+
+def loop_for(controller_fmu: str) -> ClosedLoop:
+    """This thread's ClosedLoop of the controller, made on first use."""
+    loops = getattr(_local, "loops", None)
+    if loops is None:
+        loops = _local.loops = {}
+    if controller_fmu not in loops:
+        loops[controller_fmu] = ClosedLoop(controller_fmu)
+    return loops[controller_fmu]
+
+
+def discard_loop(controller_fmu: str) -> None:
+    """Drops this thread's ClosedLoop (after an exception left it in doubt)."""
+    loop = getattr(_local, "loops", {}).pop(controller_fmu, None)
+    if loop is not None:
+        try:
+            loop.close()
+        except Exception:
+            pass
+
+
+def run_one(spec: RunSpec) -> dict:
+    """One run: its description, its outcome and its metrics."""
+    fmu = CONTROLLERS[spec.controller].fmu
+    row = {
+        "run_id": spec.run_id, "design": spec.design, "controller": spec.controller, "case": spec.case,
+        "disturbance": spec.disturbance, "Ts_s": spec.Ts, "sample": spec.sample,
+        **{f"delta_{name}": delta for name, delta in zip(MISMATCHED, spec.mismatch)},
+    }
+    started = time.perf_counter()
+    try:
+        result = loop_for(fmu).run(scenario_of(spec))
+        if result.completed:
+            row.update(outcome="completed", failed_at_s=math.nan, **metrics_of(result.series, torque_limit(fmu)))
+        else:
+            row.update(outcome=result.outcome, failed_at_s=result.failed_at, **FAILED)
+    except Exception as exception:  # a recorded outcome, not a crash of the task
+        discard_loop(fmu)
+        row.update(outcome=f"exception: {type(exception).__name__}: {exception}"[:300], failed_at_s=math.nan, **FAILED)
+    row["wall_s"] = time.perf_counter() - started
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
+
+
+def run_task(task: Task) -> dict[str, list]:
+    """Every run of the task, as columns (what pyarrow.Table.from_pydict takes)."""
+    rows = [run_one(spec) for spec in task.runs]
+    return {name: [row[name] for row in rows] for name in rows[0]}
