@@ -41,6 +41,8 @@ def parse_arguments(argv=None) -> argparse.Namespace:
     parser.add_argument("--lhs-samples", type=int, help="override the size's Monte Carlo samples")
     parser.add_argument("--sobol-base", type=int, help="override the size's Sobol' base N (a power of 2)")
     parser.add_argument("--runs-per-task", type=int, help="override the size's runs per task")
+    parser.add_argument("--controllers", help="comma-separated keys of study.cases.CONTROLLERS (default all)")
+    parser.add_argument("--cases", help="comma-separated keys of study.cases.CASES (default all)")
     parser.add_argument("--fresh", action="store_true", help="delete the parts of an earlier run first")
     parser.add_argument("--no-report", action="store_true", help="only run: no figures, no results/robustness.md")
     parser.add_argument("--report-dir", type=Path, default=REPO / "results", help="where the report goes")
@@ -103,8 +105,13 @@ def main(argv=None) -> int:
     arguments = parse_arguments(argv)
     name, size = size_of(arguments)
     out = arguments.out or REPO / "results" / f"robustness-{name}"
-    tasks = build_design(size, arguments.seed)
+    controllers = arguments.controllers.split(",") if arguments.controllers else None
+    cases = arguments.cases.split(",") if arguments.cases else None
+    if controllers or cases:
+        name = "custom"
+    tasks = build_design(size, arguments.seed, controllers, cases)
     manifest = {"seed": arguments.seed, "size": dataclasses.asdict(size), "name": name,
+                "controllers": controllers, "cases": cases,
                 "runs": sum(len(t.runs) for t in tasks), "tasks": len(tasks), "digest": design_digest(tasks)}
     if arguments.fresh:
         shutil.rmtree(out, ignore_errors=True)

@@ -136,13 +136,18 @@ def _ms(ts: float) -> str:
     return f"{1e3 * ts:g}ms"
 
 
-def build_design(size: Size, seed: int = DEFAULT_SEED) -> list[Task]:
-    """Every task of the study, in a fixed order."""
+def build_design(size: Size, seed: int = DEFAULT_SEED, controllers=None, cases=None) -> list[Task]:
+    """Every task of the study, in a fixed order; `controllers`, `cases`:
+    only these keys of study.cases.CONTROLLERS / CASES (default all)."""
+    for name, chosen, known in (("controller", controllers, CONTROLLERS), ("case", cases, CASES)):
+        unknown = set(chosen or ()) - set(known)
+        if unknown:
+            raise ValueError(f"unknown {name} {sorted(unknown)}: choose from {sorted(known)}")
     lhs = lhs_deviations(size.lhs_samples, seed)
     sobol = sobol_deviations(size.sobol_base, seed + 1)
     tasks = []
-    for controller in CONTROLLERS:
-        for case in CASES:
+    for controller in [c for c in CONTROLLERS if controllers is None or c in controllers]:
+        for case in [c for c in CASES if cases is None or c in cases]:
             runs = []
             for disturbance in DISTURBANCES:
                 for ts in SAMPLE_PERIODS:

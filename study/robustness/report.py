@@ -26,6 +26,9 @@ from study.robustness.runner import STATE_BOUND  # noqa: E402
 SIDE = 0.10  # "low" / "high" side of a deviation: delta < -SIDE or > +SIDE
 BINS = np.linspace(-SPREAD, SPREAD, 7)
 COLOURS = {"none": "tab:blue", "step": "tab:orange", "sine": "tab:green"}
+# I and l look alike in most fonts.
+NAMES = {"k": "k (stiffness)", "I": "I (link inertia)", "J": "J (motor inertia)", "m": "m (link mass)",
+         "l": "l (link length)"}
 
 
 def _ms(ts: float) -> str:
@@ -234,9 +237,9 @@ def success_figure(lhs: pd.DataFrame, ts: float, path: Path) -> None:
             if i == 0:
                 ax.set_title(label(controller), fontsize=10)
             if j == 0:
-                ax.set_ylabel(f"P(settled)\nvs {parameter}")
+                ax.set_ylabel(f"P(settled)\nvs {NAMES[parameter]}")
             if i == len(MISMATCHED) - 1:
-                ax.set_xlabel(f"plant {parameter} off the model [%]")
+                ax.set_xlabel("plant parameter off the model [%]")
     axes[0, 0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"Probability of settling into the {BAND} rad band against each mismatch (Ts = {_ms(ts)}; "
                  f"bins of {100 * (BINS[1] - BINS[0]):.0f} %, other parameters random)", fontsize=11)
@@ -264,9 +267,9 @@ def settling_figure(lhs: pd.DataFrame, path: Path) -> None:
             if i == 0:
                 ax.set_title(label(controller), fontsize=10)
             if j == 0:
-                ax.set_ylabel(f"settling [s]\nvs {parameter}")
+                ax.set_ylabel(f"settling [s]\nvs {NAMES[parameter]}")
             if i == len(MISMATCHED) - 1:
-                ax.set_xlabel(f"plant {parameter} off the model [%]")
+                ax.set_xlabel("plant parameter off the model [%]")
     axes[0, 0].legend(fontsize=7, loc="upper left", markerscale=3)
     fig.suptitle(f"Settling time of the regulation case against each mismatch (Ts = 0; x at {stop:g} s: never settles)",
                  fontsize=11)
@@ -287,10 +290,11 @@ def sobol_figure(entries: list[dict], path: Path) -> None:
             if e is None or e["ST"] is None:
                 continue
             offset = x - 0.4 + (k + 0.5) * width
-            ax.bar(offset, e["ST"], width, yerr=e["ST_conf"], color=f"C{k}", alpha=0.45, capsize=2,
+            ax.bar(offset, e["ST"], width, yerr=np.minimum(e["ST_conf"], 1.0), color=f"C{k}", alpha=0.45, capsize=2,
                    label=f"{label(controller)}: total")
-            ax.bar(offset, e["S1"], width * 0.5, color=f"C{k}", label=f"first order")
-        ax.set_xticks(x, MISMATCHED)
+            ax.bar(offset, e["S1"], width * 0.5, color=f"C{k}", label="first order")
+        ax.set_xticks(x, [NAMES[p].replace(" (", "\n(") for p in MISMATCHED], fontsize=7)
+        ax.set_ylim(-0.1, 1.2)  # estimates outside [0, 1] are sampling noise
         ax.set_title(f"{case}: {SOBOL_OUTPUTS[output]}", fontsize=10)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("Sobol' index")
