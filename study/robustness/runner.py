@@ -1,19 +1,24 @@
 """One run of the design and one task of runs, as a Dask worker executes them.
 
 A worker process keeps one `study.closed_loop.ClosedLoop` per controller FMU
-(per thread): the FMUs are extracted and instantiated once, and every run
-after the first starts with fmi2Reset. A run that fails (fmi2Discard from a
+(per thread) for all its tasks: the FMUs are extracted and instantiated
+once, and every run after the first starts with fmi2Reset (the runs of a
+task differ in parameters, and the plant's initial state is set before
+initialization, so a reset, not a restored FMU state, starts each run;
+the reset and the initialization cost about 0.05 ms of a run's 50 ms). A run that fails (fmi2Discard from a
 diverging plant, a refused parameter, any exception) is a row with its
 outcome, never an exception out of the task.
 """
 from __future__ import annotations
 
+import atexit
 import math
 import os
 import socket
 import threading
 import time
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -83,15 +88,49 @@ FAILED = {"settled": False, "settling_time_s": math.nan, "steady_error_rad": mat
 
 
 _local = threading.local()
+_every_loop: list[ClosedLoop] = []  # to free the instances and remove their folders at exit
+_every_loop_lock = threading.Lock()
+
+
+def _close_every_loop() -> None:
+    with _every_loop_lock:
+        for loop in _every_loop:
+            try:
+                loop.close()
+            except Exception:
+                pass
+        _every_loop.clear()
+
+
+atexit.register(_close_every_loop)
+
+
+def _unpack_root(controller_fmu: str) -> Path | None:
+    """In a Dask worker, a folder in the worker's local directory, which Dask
+    removes even after the worker was killed; elsewhere None (a temporary
+    folder that ClosedLoop removes when closed)."""
+    try:
+        from distributed import get_worker
+
+        directory = Path(get_worker().local_directory)
+    except (ImportError, ValueError):  # not in a worker
+        return None
+    root = directory / f"flexjoint-{controller_fmu}-{threading.get_ident()}"
+    root.mkdir(parents=True, exist_ok=True)
+    return root
 
 
 def loop_for(controller_fmu: str) -> ClosedLoop:
-    """This thread's ClosedLoop of the controller, made on first use."""
+    """This thread's ClosedLoop of the controller, made on first use and kept
+    for every later run and task of the thread (one extraction and one
+    instantiation per worker thread and controller)."""
     loops = getattr(_local, "loops", None)
     if loops is None:
         loops = _local.loops = {}
     if controller_fmu not in loops:
-        loops[controller_fmu] = ClosedLoop(controller_fmu)
+        loops[controller_fmu] = ClosedLoop(controller_fmu, _unpack_root(controller_fmu))
+        with _every_loop_lock:
+            _every_loop.append(loops[controller_fmu])
     return loops[controller_fmu]
 
 
@@ -99,6 +138,9 @@ def discard_loop(controller_fmu: str) -> None:
     """Drops this thread's ClosedLoop (after an exception left it in doubt)."""
     loop = getattr(_local, "loops", {}).pop(controller_fmu, None)
     if loop is not None:
+        with _every_loop_lock:
+            if loop in _every_loop:
+                _every_loop.remove(loop)
         try:
             loop.close()
         except Exception:

@@ -1,0 +1,266 @@
+"""Throughput of the robustness study's runs, and where their time goes.
+
+    python -m study.robustness.bench [--runs 40] [--out results/robustness_bench.md]
+
+Measures, on this machine, with the 10 s regulation case (10,000 steps of
+three FMUs):
+
+1. one run through fmpy's FMU2Slave API (`study.closed_loop.run`) against
+   one through `ClosedLoop` (fmpy's loaded library, prebuilt ctypes
+   arguments, instances reused with fmi2Reset), in one process;
+2. where a `ClosedLoop` run's time goes: each FMI call of the step loop timed
+   alone 10,000 times with the loop's own arguments, the run's fixed part
+   (fmi2Reset, parameters, initialization: a 0 s run) and the metrics;
+3. the same runs in libcosim and ecos, which step the loop in C++, from the
+   SSP files (creating the execution, then 10,000 steps);
+4. runs per minute on a Dask LocalCluster of 1 and of 2 worker processes
+   (one thread each), from submission to the last result, after a warm-up
+   task per worker.
+
+Nothing asserts a time: the figures are printed and written to the file.
+The machine's load average is printed with them: other processes on the
+2 cores slow every figure here.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+from study.cases import CONTROLLERS
+from ctypes import c_double, c_int, c_size_t, c_void_p
+
+from study.closed_loop import REPO, ClosedLoop, initialize, run
+from study.output import markdown_table
+from study.robustness.design import RunSpec, Task, lhs_deviations
+from study.robustness.runner import metrics_of, run_task, scenario_of, torque_limit
+
+
+def regulation_specs(controller: str, n: int, seed: int = 1) -> list[RunSpec]:
+    return [RunSpec(f"bench/{controller}/{i}", "lhs", controller, "regulation", "none", 0.0, i,
+                    tuple(float(v) for v in row)) for i, row in enumerate(lhs_deviations(n, seed))]
+
+
+def per_run_seconds(function, repeats: int) -> list[float]:
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - started)
+    return times
+
+
+def master_comparison(runs: int) -> list[dict]:
+    rows = []
+    for key, controller in CONTROLLERS.items():
+        specs = regulation_specs(key, runs)
+        fmpy_api = per_run_seconds(lambda: run(scenario_of(specs[0])), 3)
+        with ClosedLoop(controller.fmu) as loop:
+            loop.run(scenario_of(specs[0]))  # builds the loop's pointer tables once
+            index = iter(range(10**9))
+            fast = per_run_seconds(lambda: loop.run(scenario_of(specs[next(index) % runs])), runs)
+        rows.append({"controller": key, "fmpy_api_run_s": statistics.median(fmpy_api),
+                     "closed_loop_run_s": statistics.median(fast),
+                     "closed_loop_runs_per_s": 1.0 / statistics.median(fast)})
+    return rows
+
+
+def time_split(calls: int = 10_000) -> dict:
+    """Each FMI call of the loop alone, with the loop's own arguments."""
+    key = "synergetic_paper"
+    spec = regulation_specs(key, 1)[0]
+    with ClosedLoop(CONTROLLERS[key].fmu) as loop:
+        result = loop.run(scenario_of(spec))
+        whole = statistics.median(per_run_seconds(lambda: loop.run(scenario_of(spec)), 7))
+        short = scenario_of(spec)
+        short.stop_time = 0.0
+        fixed = statistics.median(per_run_seconds(lambda: loop.run(short), 21))
+        metrics = statistics.median(per_run_seconds(
+            lambda: metrics_of(result.series, torque_limit(CONTROLLERS[key].fmu)), 21))
+        # The loop's arguments, as ClosedLoop.run builds them (its private
+        # tables, read here on purpose: the figures are of exactly these
+        # calls), on instances initialized as for a run and left in step mode.
+        _, at_state, at_reference, at_outputs, at_plant_inputs, times = loop._grid(10_000, 1e-3)
+        for c in (loop.reference, loop.controller, loop.plant):
+            c.slave.reset()
+        initialize(loop.reference, loop.controller, loop.plant, scenario_of(spec))
+        f, vr = loop._functions, loop._vr
+        plant, reference, controller = (c_void_p(c.slave.component) for c in (loop.plant, loop.reference,
+                                                                               loop.controller))
+        h, one = c_double(1e-3), c_int(1)
+        n4, n5, n9, n2 = c_size_t(4), c_size_t(5), c_size_t(9), c_size_t(2)
+        calls_of = {
+            "plant fmi2GetReal (4 states)": (f[("plant", "fmi2GetReal")], plant, vr["state"], n4, at_state),
+            "reference fmi2GetReal (5)": (f[("reference", "fmi2GetReal")], reference, vr["reference"], n5,
+                                          at_reference),
+            "controller fmi2SetReal (9 inputs)": (f[("controller", "fmi2SetReal")], controller,
+                                                  vr["controller_inputs"], n9, at_state),
+            "controller fmi2GetReal (5 outputs)": (f[("controller", "fmi2GetReal")], controller,
+                                                   vr["controller_outputs"], n5, at_outputs),
+            "plant fmi2SetReal (tau, tau_ext)": (f[("plant", "fmi2SetReal")], plant, vr["plant_inputs"], n2,
+                                                 at_plant_inputs),
+        }
+        split, statuses = {}, 0
+        for name, (call, component, references, count, pointers) in calls_of.items():
+            started = time.perf_counter()
+            for i in range(calls):
+                statuses |= call(component, references, count, pointers[i])
+            split[name] = (time.perf_counter() - started) / calls
+        for name, component in (("reference", reference), ("controller", controller), ("plant", plant)):
+            step = f[(name, "fmi2DoStep")]
+            started = time.perf_counter()
+            for i in range(calls):
+                statuses |= step(component, times[i], h, one)
+            split[f"{name} fmi2DoStep"] = (time.perf_counter() - started) / calls
+        if statuses:
+            raise RuntimeError(f"a timed FMI call returned status {statuses}")
+    per_step_calls = sum(split.values())
+    loop_per_step = (whole - fixed) / 10_000
+    return {"run_s": whole, "fixed_s": fixed, "metrics_s": metrics, "loop_per_step_s": loop_per_step,
+            "calls_per_step_s": split, "sum_of_calls_per_step_s": per_step_calls,
+            "python_loop_per_step_s": loop_per_step - per_step_calls}
+
+
+def other_hosts() -> list[dict]:
+    """libcosim and ecos on the SSP of the regulation case (the synergetic law)."""
+    from study.hosts import ssp_path
+
+    path = ssp_path("SynergeticController", "regulation")
+    rows = []
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+        log_output_level(CosimLogLevel.ERROR)
+        created, stepped = [], []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            execution = CosimExecution.from_ssp_file(str(path))
+            t1 = time.perf_counter()
+            execution.step(10_000)
+            t2 = time.perf_counter()
+            created.append(t1 - t0)
+            stepped.append(t2 - t1)
+            del execution
+        rows.append({"host": "libcosim (libcosimpy)", "create_s": statistics.median(created),
+                     "steps_s": statistics.median(stepped)})
+    except Exception as exception:  # reported, not fatal: the study does not use it
+        rows.append({"host": "libcosim (libcosimpy)", "error": repr(exception)})
+    try:
+        from ecospy import EcosLib, EcosSimulation
+
+        EcosLib.set_log_level("warn")
+        created, stepped = [], []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            simulation = EcosSimulation(ssp_path=str(path), step_size=1e-3)
+            simulation.init(parameter_set="regulation")
+            t1 = time.perf_counter()
+            simulation.step(10_000)
+            t2 = time.perf_counter()
+            simulation.terminate()
+            simulation.free()
+            created.append(t1 - t0)
+            stepped.append(t2 - t1)
+        rows.append({"host": "ecos (ecospy)", "create_s": statistics.median(created), "steps_s": statistics.median(stepped)})
+    except Exception as exception:
+        rows.append({"host": "ecos (ecospy)", "error": repr(exception)})
+    return rows
+
+
+def dask_scaling(runs: int, runs_per_task: int = 10) -> list[dict]:
+    from dask.distributed import Client, LocalCluster, wait
+
+    key = "synergetic_paper"
+    specs = regulation_specs(key, runs, seed=2)
+    tasks = [Task(f"bench-{i}", key, "regulation", tuple(specs[i:i + runs_per_task]))
+             for i in range(0, runs, runs_per_task)]
+    rows = []
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            # Warm-up: every worker imports the study and instantiates its FMUs.
+            warm = [Task(f"warm-{w}", key, "regulation", tuple(specs[:1])) for w in range(workers)]
+            addresses = list(client.scheduler_info()["workers"])
+            wait([client.submit(run_task, t, workers=[a], pure=False) for t, a in zip(warm, addresses)])
+            started = time.perf_counter()
+            futures = [client.submit(run_task, t, pure=False) for t in tasks]
+            results = client.gather(futures)
+            elapsed = time.perf_counter() - started
+            inside = sum(sum(r["wall_s"]) for r in results)
+        rows.append({"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed,
+                     "runs_per_s_per_worker": runs / elapsed / workers, "mean_run_in_worker_s": inside / runs})
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--runs", type=int, default=40, help="runs per controller (serial), x 4 for the Dask figure")
+    parser.add_argument("--out", type=Path, default=REPO / "results" / "robustness_bench.md")
+    arguments = parser.parse_args(argv)
+    load_before = os.getloadavg()
+    masters = master_comparison(arguments.runs)
+    split = time_split()
+    hosts = other_hosts()
+    scaling = dask_scaling(4 * arguments.runs)
+    load_after = os.getloadavg()
+    report = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
+                          "python": platform.python_version(), "load_average_before": load_before,
+                          "load_average_after": load_after},
+              "masters": masters, "split": split, "other_hosts": hosts, "dask": scaling}
+    us = 1e6
+    one, two = scaling
+    lines = [
+        "# Throughput of the robustness study's runs",
+        "",
+        f"`python -m study.robustness.bench --runs {arguments.runs}` on {os.cpu_count()} cores "
+        f"({report['machine']['processor']}, Python {report['machine']['python']}); load average "
+        f"{load_before[0]:.1f} before and {load_after[0]:.1f} after (other processes share the cores). "
+        "The 10 s regulation case: 10,000 communication steps of three FMUs.",
+        "",
+        "## One process",
+        "",
+        markdown_table(["controller", "fmpy FMU2Slave API (closed_loop.run) [s/run]", "ClosedLoop [s/run]",
+                        "ClosedLoop runs/s (one core)"],
+                       [[r["controller"], f"{r['fmpy_api_run_s']:.3f}", f"{r['closed_loop_run_s']:.4f}",
+                         f"{r['closed_loop_runs_per_s']:.1f}"] for r in masters]),
+        "## Where a ClosedLoop run's time goes (synergetic law)",
+        "",
+        f"A run: {split['run_s'] * 1e3:.1f} ms; its fixed part (fmi2Reset, parameters, initialization, the "
+        f"exchange at t = 0; a 0 s run) {split['fixed_s'] * 1e3:.2f} ms; the metrics afterwards "
+        f"{split['metrics_s'] * 1e3:.2f} ms; the loop {split['loop_per_step_s'] * us:.2f} µs per step, of which "
+        f"the eight FMI calls, each timed alone with the loop's arguments, {split['sum_of_calls_per_step_s'] * us:.2f}"
+        f" µs and the Python loop around them {split['python_loop_per_step_s'] * us:.2f} µs.",
+        "",
+        markdown_table(["call (per step)", "µs"], [[name, f"{v * us:.3f}"] for name, v in
+                                                   split["calls_per_step_s"].items()]),
+        "The FMUs' own computation of a whole closed-loop step is about 0.2 µs (BENCHMARKS.md, through the C API "
+        "from Rust): the rest of each call is ctypes' (libffi) cost of a foreign call from Python.",
+        "",
+        "## Other hosts (their loop in C++), the same case from the SSP file",
+        "",
+        markdown_table(["host", "create and initialize [s]", "10,000 steps [s]"],
+                       [[r["host"], f"{r.get('create_s', float('nan')):.3f}", f"{r.get('steps_s', float('nan')):.3f}"]
+                        if "error" not in r else [r["host"], r["error"], "-"] for r in hosts]),
+        "## Dask LocalCluster",
+        "",
+        markdown_table(["workers", "runs", "wall time [s]", "runs/min", "runs/s per worker",
+                        "mean run inside the worker [s]"],
+                       [[str(r["workers"]), str(r["runs"]), f"{r['elapsed_s']:.2f}", f"{r['runs_per_min']:.0f}",
+                         f"{r['runs_per_s_per_worker']:.1f}", f"{r['mean_run_in_worker_s']:.4f}"] for r in scaling]),
+        f"Scaling from 1 to 2 workers: {two['runs_per_min'] / one['runs_per_min']:.2f}x.",
+        "",
+    ]
+    arguments.out.parent.mkdir(parents=True, exist_ok=True)
+    arguments.out.write_text("\n".join(lines))
+    arguments.out.with_suffix(".json").write_text(json.dumps(report, indent=2) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
