@@ -221,22 +221,23 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
             workers.append(worker)
         from dask.distributed import Client
 
-        with Client(address, timeout=60) as client:
-            client.wait_for_workers(2, timeout=60)
-
-        study = _start([sys.executable, "-m", "study.robustness", *TINY, "--runs-per-task", "4", "--out", str(out),
-                        "--scheduler", address], tmp_path / "study.log")
-        processes.append(study)
-        # Kill w1 once a few tasks are done: it is then in the middle of one.
-        deadline = time.monotonic() + 120
-        while len(list((out / "parts").glob("*.parquet"))) < 4:
-            assert study.poll() is None, (tmp_path / "study.log").read_text()
-            assert time.monotonic() < deadline, "the study made no progress"
-            time.sleep(0.1)
-        done_before_kill = len(list((out / "parts").glob("*.parquet")))
-        os.kill(workers[0].pid, signal.SIGKILL)
-        workers[0].wait(timeout=15)
-        assert study.wait(timeout=300) == 0, (tmp_path / "study.log").read_text()[-3000:]
+        with Client(address, timeout=60) as observer:
+            observer.wait_for_workers(2, timeout=60)
+            w1 = next(a for a, w in observer.scheduler_info()["workers"].items() if w["name"] == "w1")
+            study = _start([sys.executable, "-m", "study.robustness", *TINY, "--runs-per-task", "4", "--out",
+                            str(out), "--scheduler", address], tmp_path / "study.log")
+            processes.append(study)
+            # Kill w1 once a few tasks are done and while it runs one.
+            deadline = time.monotonic() + 120
+            while len(list((out / "parts").glob("*.parquet"))) < 4 or not observer.processing([w1])[w1]:
+                assert study.poll() is None, (tmp_path / "study.log").read_text()
+                assert time.monotonic() < deadline, "the study made no progress"
+                time.sleep(0.05)
+            in_progress = observer.processing([w1])[w1]
+            done_before_kill = len(list((out / "parts").glob("*.parquet")))
+            os.kill(workers[0].pid, signal.SIGKILL)
+            workers[0].wait(timeout=15)
+            assert study.wait(timeout=300) == 0, (tmp_path / "study.log").read_text()[-3000:]
     finally:
         for process in reversed(processes):
             _stop(process)
@@ -249,7 +250,8 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
     pids = {w.split(":")[-1] for w in table["worker"]}
     assert str(workers[0].pid) in pids and str(workers[1].pid) in pids, pids
     survivor_runs = int((table["worker"].str.endswith(f":{workers[1].pid}")).sum())
-    print(f"killed w1 after {done_before_kill} of {len(tasks)} tasks; w2 ran {survivor_runs} of {len(table)} runs")
+    print(f"killed w1 after {done_before_kill} of {len(tasks)} tasks, while it had {list(in_progress)}; "
+          f"w2 ran {survivor_runs} of {len(table)} runs")
     # And the same runs as in one process (here: one of its tasks).
     sample = tasks[-1]
     serial = run_task(sample)

@@ -166,6 +166,14 @@ def build_design(size: Size, seed: int = DEFAULT_SEED, controllers=None, cases=N
 
 
 def design_digest(tasks: list[Task]) -> str:
-    """A hash of every run of the design: a rerun in the same folder must have the same."""
-    text = json.dumps([[asdict(r) for r in t.runs] for t in tasks], sort_keys=True)
+    """A hash of every run of the design and of what its names stand for (the
+    disturbances, the cases, the controllers): a rerun in the same folder
+    must have the same."""
+    definitions = {
+        "disturbances": {name: d and asdict(d) for name, d in DISTURBANCES.items()},
+        "cases": {name: asdict(c) for name, c in CASES.items()},
+        "controllers": {name: asdict(c) for name, c in CONTROLLERS.items()},
+        "mismatched": MISMATCHED, "spread": SPREAD,
+    }
+    text = json.dumps([definitions, [[asdict(r) for r in t.runs] for t in tasks]], sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]

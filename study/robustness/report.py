@@ -162,17 +162,18 @@ def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict]) -> lis
         sentence = (f"**{label(controller)}**: with the plant off its model by up to ±{SPREAD:.0%} in every parameter, "
                     f"it settles into the {BAND} rad band in {_pct(regulation)} of the regulation runs and "
                     f"{_pct(tracking)} of the tracking runs (no disturbance, Ts = 0)")
-        worst = None
+        overall = {"regulation": regulation, "tracking": tracking}
         for case in CASES:
+            worst = None
             for parameter in MISMATCHED:
                 low, high = side_success(lhs, controller, case, parameter)
                 for side, p in (("below -", low), ("above +", high)):
                     if not math.isnan(p) and (worst is None or p < worst[0]):
-                        worst = (p, case, parameter, side)
-        if worst is not None and worst[0] < min(regulation, tracking, 1.0):
-            p, case, parameter, side = worst
-            sentence += (f"; it breaks first with {parameter} {side}{SIDE:.0%} of the model, where only {_pct(p)} "
-                         f"of its {case} runs settle")
+                        worst = (p, parameter, side)
+            if worst is not None and worst[0] < overall.get(case, 1.0):
+                p, parameter, side = worst
+                sentence += (f"; in {case} it breaks first with the plant's {NAMES[parameter]} {side}{SIDE:.0%} "
+                             f"of the model, where {_pct(p)} settle")
         out.append(sentence + ".")
     for controller in CONTROLLERS:
         parts = []
