@@ -1,6 +1,6 @@
 """Throughput of the robustness study's runs, and where their time goes.
 
-    python -m study.robustness.bench [--runs 40] [--out results/robustness_bench.md]
+    python -m study.robustness.bench [--runs 40] [--out results/robustness_bench.md] [--json FILE]
 
 Measures, on this machine, with the 10 s regulation case (10,000 steps of
 three FMUs):
@@ -201,6 +201,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=int, default=40, help="runs per controller (serial), x 4 for the Dask figure")
     parser.add_argument("--out", type=Path, default=REPO / "results" / "robustness_bench.md")
+    parser.add_argument("--json", type=Path, help="also write the figures as JSON here")
     arguments = parser.parse_args(argv)
     load_before = os.getloadavg()
     masters = master_comparison(arguments.runs)
@@ -232,14 +233,17 @@ def main(argv=None) -> int:
         "",
         f"A run: {split['run_s'] * 1e3:.1f} ms; its fixed part (fmi2Reset, parameters, initialization, the "
         f"exchange at t = 0; a 0 s run) {split['fixed_s'] * 1e3:.2f} ms; the metrics afterwards "
-        f"{split['metrics_s'] * 1e3:.2f} ms; the loop {split['loop_per_step_s'] * us:.2f} µs per step, of which "
-        f"the eight FMI calls, each timed alone with the loop's arguments, {split['sum_of_calls_per_step_s'] * us:.2f}"
-        f" µs and the Python loop around them {split['python_loop_per_step_s'] * us:.2f} µs.",
+        f"{split['metrics_s'] * 1e3:.2f} ms; the step loop {split['loop_per_step_s'] * us:.2f} µs per step. The "
+        f"eight FMI calls of a step, each timed alone in a Python loop of its own with the run's arguments (so each "
+        f"figure includes one loop iteration), add up to {split['sum_of_calls_per_step_s'] * us:.2f} µs: the step "
+        "loop is its FMI calls, and each call costs about the same whatever it does.",
         "",
         markdown_table(["call (per step)", "µs"], [[name, f"{v * us:.3f}"] for name, v in
                                                    split["calls_per_step_s"].items()]),
         "The FMUs' own computation of a whole closed-loop step is about 0.2 µs (BENCHMARKS.md, through the C API "
-        "from Rust): the rest of each call is ctypes' (libffi) cost of a foreign call from Python.",
+        "from Rust): the rest, about 0.4 µs per call, is the cost of a foreign call from Python through ctypes "
+        "(libffi), which no host driven call by call from Python avoids. fmpy's own `FMU2Slave.getReal` adds the "
+        "building of two ctypes arrays and a list per call, which is what makes closed_loop.run slower.",
         "",
         "## Other hosts (their loop in C++), the same case from the SSP file",
         "",
@@ -257,7 +261,8 @@ def main(argv=None) -> int:
     ]
     arguments.out.parent.mkdir(parents=True, exist_ok=True)
     arguments.out.write_text("\n".join(lines))
-    arguments.out.with_suffix(".json").write_text(json.dumps(report, indent=2) + "\n")
+    if arguments.json:
+        arguments.json.write_text(json.dumps(report, indent=2) + "\n")
     print("\n".join(lines))
     return 0
 

@@ -94,6 +94,7 @@ def nominal_markdown(lhs: pd.DataFrame) -> str:
 
 
 SOBOL_OUTPUTS = {"settling_time_s": "settling time", "steady_error_rad": "steady error"}
+MOST_CENSORED = 0.5  # above this fraction of unsettled runs, a settling time has no Sobol' indices
 
 
 def sobol_indices(sobol: pd.DataFrame) -> list[dict]:
@@ -115,7 +116,11 @@ def sobol_indices(sobol: pd.DataFrame) -> list[dict]:
                 if unsettled.any():
                     note = f"{unsettled.mean():.0%} never settle (counted as {CASES[case].stop_time:g} s)"
             entry = {"controller": controller, "case": case, "output": output, "runs": len(y), "note": note}
-            if not np.all(np.isfinite(y)) or np.ptp(y) == 0:
+            if output == "settling_time_s" and unsettled.mean() > MOST_CENSORED:
+                # Mostly the censoring value: the indices would say which
+                # parameter lets the rare run settle, not what sets a time.
+                entry.update(S1=None, ST=None, note=f"{unsettled.mean():.0%} never settle: no indices")
+            elif not np.all(np.isfinite(y)) or np.ptp(y) == 0:
                 entry.update(S1=None, ST=None, note="constant or not finite: no indices" if note is None else note)
             else:
                 result = sobol_analysis.analyze(problem, y, calc_second_order=False, seed=1)
@@ -170,7 +175,7 @@ def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict]) -> lis
                 for side, p in (("below -", low), ("above +", high)):
                     if not math.isnan(p) and (worst is None or p < worst[0]):
                         worst = (p, parameter, side)
-            if worst is not None and worst[0] < overall.get(case, 1.0):
+            if worst is not None and worst[0] < overall.get(case, 1.0) - 0.1:  # a real drop, not noise
                 p, parameter, side = worst
                 sentence += (f"; in {case} it breaks first with the plant's {NAMES[parameter]} {side}{SIDE:.0%} "
                              f"of the model, where {_pct(p)} settle")
@@ -194,14 +199,26 @@ def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict]) -> lis
             parts.append(f"{label(controller)} {_pct(p0)} -> {_pct(p)} (median time at the torque limit {_g(limit)} s)")
         out.append(f"Sampling the controller at Ts = {_ms(ts)} (regulation, no disturbance), runs that settle: "
                    + "; ".join(parts) + ".")
+    for controller in CONTROLLERS:
+        p = number(controller, "tracking", "none", 0.0, "p_settled")
+        e = number(controller, "tracking", "none", 0.0, "steady_error_median_rad")
+        e95 = number(controller, "tracking", "none", 0.0, "steady_error_p95_rad")
+        out.append(f"Tracking sin(0.5 t) with a mismatched plant, {label(controller)}: {_pct(p)} of the runs stay in "
+                   f"the band; steady error median {_g(e, 2)} rad, p95 {_g(e95, 2)} rad (no disturbance, Ts = 0). "
+                   "Neither law has integral action, and a wrong m l leaves part of the gravity torque m g l sin q1 "
+                   "uncompensated, which is large when |q1| swings to 1 rad and vanishes at the regulation target "
+                   "q1 = 0.")
+    wanted = {("regulation", "settling_time_s"), ("regulation", "steady_error_rad"), ("tracking", "steady_error_rad")}
     for e in sobol:
-        if e["ST"] is None or e["output"] != "settling_time_s":
+        if e["ST"] is None or (e["case"], e["output"]) not in wanted:
             continue
         order = np.argsort(e["ST"])[::-1]
-        first, second = order[0], order[1]
-        out.append(f"Sobol', {label(e['controller'])}, {e['case']} settling time: {MISMATCHED[first]} explains most of "
-                   f"its variance (total index {e['ST'][first]:.2f}, first order {e['S1'][first]:.2f}), then "
-                   f"{MISMATCHED[second]} ({e['ST'][second]:.2f}).")
+        ranked = ", ".join(f"{MISMATCHED[i]} {e['ST'][i]:.2f}" for i in order if e["ST"][i] >= 0.05)
+        small = [MISMATCHED[i] for i in order if e["ST"][i] < 0.05]
+        out.append(f"Sobol', {label(e['controller'])}, {e['case']} {SOBOL_OUTPUTS[e['output']]}: total indices "
+                   f"{ranked}" + (f"; {', '.join(small)} below 0.05" if small else "")
+                   + f" (first-order sum {sum(e['S1']):.2f}: the parameters act together; m and l enter the plant "
+                   "only as the product m l).")
     unstable = int((~lhs["stable"]).sum())
     failed = int((lhs["outcome"] != "completed").sum())
     out.append(f"Stability: {unstable} of {len(lhs)} Monte Carlo runs left the bound |state| <= {STATE_BOUND:g} "
@@ -275,7 +292,7 @@ def settling_figure(lhs: pd.DataFrame, path: Path) -> None:
     fig.suptitle(f"Settling time of the regulation case against each mismatch (Ts = 0; x at {stop:g} s: never settles)",
                  fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
@@ -285,11 +302,13 @@ def sobol_figure(entries: list[dict], path: Path) -> None:
     width = 0.8 / len(CONTROLLERS)
     x = np.arange(len(MISMATCHED))
     for ax, (case, output) in zip(axes, panels):
+        drawn = 0
         for k, controller in enumerate(CONTROLLERS):
             e = next((e for e in entries if e["controller"] == controller and e["case"] == case
                       and e["output"] == output), None)
             if e is None or e["ST"] is None:
                 continue
+            drawn += 1
             offset = x - 0.4 + (k + 0.5) * width
             ax.bar(offset, e["ST"], width, yerr=np.minimum(e["ST_conf"], 1.0), color=f"C{k}", alpha=0.45, capsize=2,
                    label=f"{label(controller)}: total")
@@ -297,6 +316,9 @@ def sobol_figure(entries: list[dict], path: Path) -> None:
         ax.set_xticks(x, [NAMES[p].replace(" (", "\n(") for p in MISMATCHED], fontsize=7)
         ax.set_ylim(-0.1, 1.2)  # estimates outside [0, 1] are sampling noise
         ax.set_title(f"{case}: {SOBOL_OUTPUTS[output]}", fontsize=10)
+        if not drawn:
+            ax.text(0.5, 0.5, f"no indices: more than {MOST_CENSORED:.0%} of the runs\nnever settle (see the table)",
+                    transform=ax.transAxes, ha="center", fontsize=8)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("Sobol' index")
     axes[0].legend(fontsize=6)
