@@ -154,7 +154,10 @@ def side_success(lhs: pd.DataFrame, controller: str, case: str, parameter: str) 
     return g[column < -SIDE]["settled"].mean(), g[column > SIDE]["settled"].mean()
 
 
-def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict]) -> list[str]:
+FEW_SOBOL = 64  # below this base N, the estimates are noise (SALib's confidence intervals say so too)
+
+
+def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict], sobol_base: int = FEW_SOBOL) -> list[str]:
     def number(controller, case, disturbance, ts, column):
         row = numbers[(numbers.controller == controller) & (numbers.case == case)
                       & (numbers.disturbance == disturbance) & (numbers.Ts_s == ts)]
@@ -209,6 +212,10 @@ def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict]) -> lis
                    "uncompensated, which is large when |q1| swings to 1 rad and vanishes at the regulation target "
                    "q1 = 0.")
     wanted = {("regulation", "settling_time_s"), ("regulation", "steady_error_rad"), ("tracking", "steady_error_rad")}
+    if sobol and sobol_base < FEW_SOBOL:
+        out.append(f"Sobol': base N = {sobol_base} is far too few for meaningful indices (this is a smoke test of "
+                   f"the pipeline; the full study has N = 128): none are summarised here.")
+        sobol = []
     for e in sobol:
         if e["ST"] is None or (e["case"], e["output"]) not in wanted:
             continue
@@ -373,7 +380,7 @@ def write_report(table: pd.DataFrame, manifest: dict, directory: Path) -> Path:
         "",
         "## Findings",
         "",
-        *[f"- {f}" for f in findings(lhs, numbers, entries)],
+        *[f"- {f}" for f in findings(lhs, numbers, entries, size["sobol_base"])],
         "",
         "## The nominal point (no mismatch, no disturbance, Ts = 0): the main job's metrics",
         "",
@@ -401,5 +408,5 @@ def write_report(table: pd.DataFrame, manifest: dict, directory: Path) -> Path:
     path = directory / "robustness.md"
     path.write_text("\n".join(lines))
     print(f"wrote {path} and its figures")
-    print("\n".join(f"- {f}" for f in findings(lhs, numbers, entries)))
+    print("\n".join(f"- {f}" for f in findings(lhs, numbers, entries, size["sobol_base"])))
     return path
