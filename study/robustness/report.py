@@ -178,7 +178,7 @@ def findings(lhs: pd.DataFrame, numbers: pd.DataFrame, sobol: list[dict], sobol_
                 for side, p in (("below -", low), ("above +", high)):
                     if not math.isnan(p) and (worst is None or p < worst[0]):
                         worst = (p, parameter, side)
-            if worst is not None and worst[0] < overall.get(case, 1.0) - 0.1:  # a real drop, not noise
+            if worst is not None and worst[0] < overall.get(case, 1.0) - 0.05:  # a drop, not noise
                 p, parameter, side = worst
                 sentence += (f"; in {case} it breaks first with the plant's {NAMES[parameter]} {side}{SIDE:.0%} "
                              f"of the model, where {_pct(p)} settle")
