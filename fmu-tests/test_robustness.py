@@ -137,15 +137,18 @@ def test_the_nominal_sample_reproduces_the_main_jobs_metrics_exactly(tmp_path):
 
 
 def test_failing_runs_are_recorded_outcomes_not_crashes():
-    """A stiffness a million times the model's makes RK4 at 1 ms diverge (the
-    plant returns fmi2Discard); a zero inertia is refused by fmi2SetReal; the
-    task goes on, and its next runs equal fresh ones."""
+    """A stiffness a million times the model's makes RK4 at 1 ms diverge: the
+    controller refuses to compute a torque from the diverging state (fmi2Error
+    from fmi2GetReal: its law overflows, and no output is handed out
+    non-finite), or the plant's step goes non-finite first (fmi2Discard); a
+    zero inertia is refused by fmi2SetReal; the task goes on, and its next
+    runs equal fresh ones."""
     nominal = RunSpec("ok", "lhs", "synergetic_paper", "regulation", "none", 0.0, -1, (0.0,) * len(MISMATCHED))
     diverging = RunSpec("diverging", "lhs", "synergetic_paper", "regulation", "none", 0.0, 0, (1e6, 0, 0, 0, 0))
     refused = RunSpec("refused", "lhs", "synergetic_paper", "regulation", "none", 0.0, 1, (0, -1.0, 0, 0, 0))
     columns = run_task(Task("failing", "synergetic_paper", "regulation", (nominal, diverging, nominal, refused, nominal)))
     outcomes = columns["outcome"]
-    assert outcomes[1] == "fmi2Discard", outcomes
+    assert outcomes[1] in ("fmi2Error", "fmi2Discard"), outcomes
     assert columns["failed_at_s"][1] >= 0 and not columns["stable"][1] and not columns["settled"][1]
     assert outcomes[3].startswith("exception: ") and "I" in outcomes[3], outcomes
     assert outcomes[0] == outcomes[2] == outcomes[4] == "completed"
