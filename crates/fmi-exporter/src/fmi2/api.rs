@@ -25,44 +25,56 @@ use std::ptr;
 
 use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
 
-/// The instance behind `c`, or `None` for NULL or a pointer that does not
-/// carry the instance marker.
-///
-/// # Safety
-/// `c` must be NULL or point to readable memory of at least an `Instance`
-/// (hosts pass back what `fmi2Instantiate` returned).
-unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
-    let instance = c as *mut Instance;
-    if instance.is_null() || unsafe { (*instance).magic } != INSTANCE_MAGIC {
-        return None;
+/// The instance pointer a host passed: by the standard, NULL or what
+/// `fmi2Instantiate` returned. Making one is the single unsafe step of a
+/// call's instance handling; [`call`] then only reads through it what the
+/// instance marker vouches for.
+#[derive(Clone, Copy)]
+struct Component(fmi2Component);
+
+impl Component {
+    /// # Safety
+    /// `c` must be NULL or point to readable memory of at least an
+    /// `Instance` (hosts pass back what `fmi2Instantiate` returned), and no
+    /// other call may use the same instance meanwhile (FMI 2.0 forbids
+    /// concurrent calls on one instance).
+    unsafe fn new(c: fmi2Component) -> Self {
+        Component(c)
     }
-    Some(unsafe { &mut *instance })
+
+    /// The instance behind the pointer, or `None` for NULL or a pointer
+    /// that does not carry the instance marker.
+    fn instance<'a>(self) -> Option<&'a mut Instance> {
+        let instance = self.0 as *mut Instance;
+        // SAFETY: by `Component::new`, a non-NULL pointer is readable for an
+        // `Instance`; the marker is its first field.
+        if instance.is_null() || unsafe { (*instance).magic } != INSTANCE_MAGIC {
+            return None;
+        }
+        // SAFETY: the marker says it is a live instance of ours, and no other
+        // call uses it meanwhile (`Component::new`).
+        Some(unsafe { &mut *instance })
+    }
 }
 
 /// Runs `body` for the instance `c` once the state machine allows
 /// `function`, turning a panic into `fmi2Fatal`.
-///
-/// # Safety
-/// As for [`instance`].
-unsafe fn call(c: fmi2Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
-    unsafe { call_with(c, function, |_| String::new(), body) }
+fn call(c: Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+    call_with(c, function, |_| String::new(), body)
 }
 
 /// [`call`] for a function with arguments: with logCalls on, the finished
 /// call is traced with `arguments(status)` (the arguments as text, and what
 /// a getter returned if it succeeded) and the status it returned.
-///
-/// # Safety
-/// As for [`instance`]; `arguments` may only read through pointers that the
-/// standard makes valid for the call.
-unsafe fn call_with(
-    c: fmi2Component,
+/// `arguments` may only read through pointers that the standard makes valid
+/// for the call.
+fn call_with(
+    c: Component,
     function: Function,
     arguments: impl FnOnce(fmi2Status) -> String,
     body: impl FnOnce(&mut Instance) -> fmi2Status,
 ) -> fmi2Status {
-    // SAFETY: see `instance`; the host passes what we returned.
-    let Some(instance) = (unsafe { instance(c) }) else {
+    let Some(instance) = c.instance() else {
         // No instance, hence no logger to explain it to.
         return fmi2Error;
     };
@@ -85,8 +97,8 @@ unsafe fn call_with(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".to_string());
-            // SAFETY: as above; the borrow inside the closure has ended.
-            match unsafe { self::instance(c) } {
+            // The borrow inside the closure has ended.
+            match c.instance() {
                 Some(instance) => instance.fatal(function, &what),
                 None => fmi2Status::fmi2Fatal,
             }
@@ -104,6 +116,7 @@ unsafe fn listed<T: Copy>(data: *const T, n: usize, show: impl Fn(T) -> String) 
     if data.is_null() {
         return if n == 0 { "[]".into() } else { "NULL".into() };
     }
+    // SAFETY: non-NULL, and the caller promises n valid elements.
     let items = unsafe { std::slice::from_raw_parts(data, n.min(SHOWN)) };
     let mut text: Vec<String> = items.iter().map(|&v| show(v)).collect();
     if n > SHOWN {
@@ -134,6 +147,7 @@ unsafe fn array<'a, T>(data: *const T, n: usize) -> Option<&'a [T]> {
     } else if data.is_null() {
         None
     } else {
+        // SAFETY: non-NULL, and the caller promises n valid elements.
         Some(unsafe { std::slice::from_raw_parts(data, n) })
     }
 }
@@ -148,6 +162,7 @@ unsafe fn array_mut<'a, T>(data: *mut T, n: usize) -> Option<&'a mut [T]> {
     } else if data.is_null() {
         None
     } else {
+        // SAFETY: non-NULL, and the caller promises n writable elements.
         Some(unsafe { std::slice::from_raw_parts_mut(data, n) })
     }
 }
@@ -183,9 +198,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let outcome = catch_unwind(|| {
         // Without callbacks or a logger there is no way to report anything,
         // so the instance is refused.
+        // SAFETY: the standard makes `functions` NULL or a valid callback struct.
         let functions = unsafe { functions.as_ref() }?;
         let logger = Logger { callback: functions.logger?, environment: functions.componentEnvironment };
-        let text = |p: fmi2String| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
+        let text = |p: fmi2String| {
+            // SAFETY: the standard's strings are NUL-terminated (here: non-NULL).
+            (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+        };
         let name = text(instanceName).unwrap_or_default();
         let c_name = CString::new(name.clone()).unwrap_or_default();
         let refuse = |message: String| {
@@ -235,16 +254,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let raw = c;
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
     let mut allowed = false;
-    unsafe {
-        call(c, Function::FreeInstance, |_| {
-            allowed = true;
-            fmi2OK
-        });
-    }
+    call(c, Function::FreeInstance, |_| {
+        allowed = true;
+        fmi2OK
+    });
     if allowed {
-        // SAFETY: `call` found a live instance at `c`, created by Box.
-        let mut instance = unsafe { Box::from_raw(c as *mut Instance) };
+        // SAFETY: `call` found a live instance at `raw`, made by Box::into_raw
+        // in fmi2Instantiate and freed only here.
+        let mut instance = unsafe { Box::from_raw(raw as *mut Instance) };
         instance.magic = 0;
         let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
     }
@@ -258,29 +279,32 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     let arguments = |_| {
-        let names = unsafe {
-            listed(categories, nCategories, |p: fmi2String| {
-                if p.is_null() { "NULL".into() } else { format!("\"{}\"", CStr::from_ptr(p).to_string_lossy()) }
-            })
+        let show = |p: fmi2String| {
+            // SAFETY: a non-NULL category is a NUL-terminated string (FMI 2.0).
+            if p.is_null() { "NULL".into() } else { format!("\"{}\"", unsafe { CStr::from_ptr(p) }.to_string_lossy()) }
         };
+        // SAFETY: the standard makes `categories` NULL or nCategories strings.
+        let names = unsafe { listed(categories, nCategories, show) };
         format!("loggingOn = {loggingOn}, nCategories = {nCategories}, categories = {names}")
     };
-    unsafe {
-        call_with(c, Function::SetDebugLogging, arguments, |instance| {
-            let Some(categories) = array(categories, nCategories) else {
-                return null_argument(instance, Function::SetDebugLogging, "categories");
-            };
-            let mut names = Vec::with_capacity(categories.len());
-            for &category in categories {
-                if category.is_null() {
-                    return null_argument(instance, Function::SetDebugLogging, "categories[i]");
-                }
-                names.push(CStr::from_ptr(category).to_string_lossy().into_owned());
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call_with(c, Function::SetDebugLogging, arguments, |instance| {
+        // SAFETY: the standard makes `categories` NULL or nCategories strings.
+        let Some(categories) = (unsafe { array(categories, nCategories) }) else {
+            return null_argument(instance, Function::SetDebugLogging, "categories");
+        };
+        let mut names = Vec::with_capacity(categories.len());
+        for &category in categories {
+            if category.is_null() {
+                return null_argument(instance, Function::SetDebugLogging, "categories[i]");
             }
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            instance.set_debug_logging(loggingOn != fmi2False, &names)
-        })
-    }
+            // SAFETY: a non-NULL category is a NUL-terminated string (FMI 2.0).
+            names.push(unsafe { CStr::from_ptr(category) }.to_string_lossy().into_owned());
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        instance.set_debug_logging(loggingOn != fmi2False, &names)
+    })
 }
 
 // ---------------------------------------------------------------------------
@@ -307,78 +331,96 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
             real_text(stopTime)
         )
     };
-    unsafe {
-        call_with(c, Function::SetupExperiment, arguments, |instance| instance.setup_experiment(startTime, stop_time))
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call_with(c, Function::SetupExperiment, arguments, |instance| instance.setup_experiment(startTime, stop_time))
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::EnterInitializationMode, Instance::enter_initialization_mode) }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, Function::EnterInitializationMode, Instance::enter_initialization_mode)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::ExitInitializationMode, Instance::exit_initialization_mode) }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, Function::ExitInitializationMode, Instance::exit_initialization_mode)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::Terminate, Instance::terminate) }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, Function::Terminate, Instance::terminate)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::Reset, Instance::reset) }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, Function::Reset, Instance::reset)
 }
 
 // ---------------------------------------------------------------------------
 // Getting and setting values
 
 /// Shared body of the getters: checks both arrays, then reads.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 unsafe fn get<T: HostValue>(
-    c: fmi2Component,
+    c: Component,
     function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut T::C,
 ) -> fmi2Status {
     let arguments = |status| {
+        // SAFETY: the caller's contract on `vr`.
         let vrs = unsafe { listed(vr, nvr, |v| v.to_string()) };
         if status == fmi2OK {
-            format!("vr = {vrs}, nvr = {nvr}) returned (value = {}", unsafe { listed(value, nvr, T::text) })
+            // SAFETY: the caller's contract on `value`, which the getter filled.
+            let values = unsafe { listed(value, nvr, T::text) };
+            format!("vr = {vrs}, nvr = {nvr}) returned (value = {values}")
         } else {
             format!("vr = {vrs}, nvr = {nvr}")
         }
     };
-    unsafe {
-        call_with(c, function, arguments, |instance| {
-            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-            let Some(out) = array_mut(value, nvr) else { return null_argument(instance, function, "value") };
-            instance.get::<T>(function, vrs, out)
-        })
-    }
+    call_with(c, function, arguments, |instance| {
+        // SAFETY: the caller's contract on `vr`.
+        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
+        // SAFETY: the caller's contract on `value`.
+        let Some(out) = (unsafe { array_mut(value, nvr) }) else { return null_argument(instance, function, "value") };
+        instance.get::<T>(function, vrs, out)
+    })
 }
 
 /// Shared body of the setters: checks both arrays, then writes.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 unsafe fn set<T: HostValue>(
-    c: fmi2Component,
+    c: Component,
     function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const T::C,
 ) -> fmi2Status {
     let arguments = |_| {
+        // SAFETY: the caller's contract on `vr` and `value`.
         let (vrs, values) = unsafe { (listed(vr, nvr, |v| v.to_string()), listed(value, nvr, T::text)) };
         format!("vr = {vrs}, nvr = {nvr}, value = {values}")
     };
-    unsafe {
-        call_with(c, function, arguments, |instance| {
-            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-            let Some(values) = array(value, nvr) else { return null_argument(instance, function, "value") };
-            instance.set::<T>(function, vrs, values)
-        })
-    }
+    call_with(c, function, arguments, |instance| {
+        // SAFETY: the caller's contract on `vr`.
+        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
+        // SAFETY: the caller's contract on `value`.
+        let Some(values) = (unsafe { array(value, nvr) }) else { return null_argument(instance, function, "value") };
+        instance.set::<T>(function, vrs, values)
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -388,6 +430,9 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { get::<RealValue>(c, Function::GetReal, vr, nvr, value) }
 }
 
@@ -398,6 +443,9 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { get::<IntegerValue>(c, Function::GetInteger, vr, nvr, value) }
 }
 
@@ -408,34 +456,39 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { get::<BooleanValue>(c, Function::GetBoolean, vr, nvr, value) }
 }
 
 /// Shared body of `fmi2GetString` and `fmi2SetString`. The models declare
 /// no String variable, so every value reference is refused; the pointer
 /// checks are the same as for the other types.
+///
+/// # Safety
+/// `vr` must be NULL or hold `nvr` elements (FMI 2.0).
 unsafe fn no_string_variables(
-    c: fmi2Component,
+    c: Component,
     function: Function,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value_is_null: bool,
 ) -> fmi2Status {
-    unsafe {
-        call(c, function, |instance| {
-            let Some(vrs) = array(vr, nvr) else { return null_argument(instance, function, "vr") };
-            if nvr > 0 && value_is_null {
-                return null_argument(instance, function, "value");
-            }
-            match vrs.first() {
-                None => fmi2OK,
-                Some(vr) => instance.error(
-                    function,
-                    &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
-                ),
-            }
-        })
-    }
+    call(c, function, |instance| {
+        // SAFETY: the caller's contract on `vr`.
+        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
+        if nvr > 0 && value_is_null {
+            return null_argument(instance, function, "value");
+        }
+        match vrs.first() {
+            None => fmi2OK,
+            Some(vr) => instance.error(
+                function,
+                &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
+            ),
+        }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -445,6 +498,9 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` NULL or nvr elements long.
     unsafe { no_string_variables(c, Function::GetString, vr, nvr, value.is_null()) }
 }
 
@@ -455,6 +511,9 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { set::<RealValue>(c, Function::SetReal, vr, nvr, value) }
 }
 
@@ -465,6 +524,9 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { set::<IntegerValue>(c, Function::SetInteger, vr, nvr, value) }
 }
 
@@ -475,6 +537,9 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
     unsafe { set::<BooleanValue>(c, Function::SetBoolean, vr, nvr, value) }
 }
 
@@ -485,18 +550,19 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `vr` NULL or nvr elements long.
     unsafe { no_string_variables(c, Function::SetString, vr, nvr, value.is_null()) }
 }
 
 // ---------------------------------------------------------------------------
 // Capabilities declared false in modelDescription.xml: refused with a reason.
 
-unsafe fn not_provided(c: fmi2Component, function: Function, capability: &str) -> fmi2Status {
-    unsafe {
-        call(c, function, |instance| {
-            instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))
-        })
-    }
+fn not_provided(c: Component, function: Function, capability: &str) -> fmi2Status {
+    call(c, function, |instance| {
+        instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))
+    })
 }
 
 // ---------------------------------------------------------------------------
@@ -520,8 +586,10 @@ unsafe fn store_fmu_state(
     FMUstate: *mut fmi2FMUstate,
     bytes: Vec<u8>,
 ) -> fmi2Status {
+    // SAFETY: the caller's contract on `FMUstate`.
     match instance.keep_fmu_state(unsafe { *FMUstate }, bytes) {
         Some(handle) => {
+            // SAFETY: as above.
             unsafe { *FMUstate = handle };
             fmi2OK
         }
@@ -532,50 +600,55 @@ unsafe fn store_fmu_state(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     let function = Function::GetFMUstate;
-    unsafe {
-        call(c, function, |instance| {
-            if FMUstate.is_null() {
-                return null_argument(instance, function, "FMUstate");
-            }
-            let bytes = instance.save();
-            store_fmu_state(instance, function, FMUstate, bytes)
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, function, |instance| {
+        if FMUstate.is_null() {
+            return null_argument(instance, function, "FMUstate");
+        }
+        let bytes = instance.save();
+        // SAFETY: non-NULL, and the standard makes it a writable fmi2FMUstate.
+        unsafe { store_fmu_state(instance, function, FMUstate, bytes) }
+    })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     let function = Function::SetFMUstate;
-    unsafe {
-        call(c, function, |instance| match instance.fmu_state(FMUstate) {
-            Some(state) => {
-                let bytes = state.bytes.clone();
-                instance.restore(function, &bytes)
-            }
-            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // The handle is looked up among the instance's own states, never read.
+    call(c, function, |instance| match instance.fmu_state(FMUstate) {
+        Some(state) => {
+            let bytes = state.bytes.clone();
+            instance.restore(function, &bytes)
+        }
+        None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+    })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     let function = Function::FreeFMUstate;
-    unsafe {
-        call(c, function, |instance| {
-            if FMUstate.is_null() {
-                return null_argument(instance, function, "FMUstate");
-            }
-            if (*FMUstate).is_null() {
-                return fmi2OK; // nothing to free
-            }
-            if instance.free_fmu_state(*FMUstate) {
-                *FMUstate = ptr::null_mut();
-                fmi2OK
-            } else {
-                instance.error(function, &format!("*FMUstate {NOT_OURS}"))
-            }
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, function, |instance| {
+        if FMUstate.is_null() {
+            return null_argument(instance, function, "FMUstate");
+        }
+        // SAFETY: non-NULL, and the standard makes it a readable and
+        // writable fmi2FMUstate.
+        let state = unsafe { &mut *FMUstate };
+        if state.is_null() {
+            return fmi2OK; // nothing to free
+        }
+        if instance.free_fmu_state(*state) {
+            *state = ptr::null_mut();
+            fmi2OK
+        } else {
+            instance.error(function, &format!("*FMUstate {NOT_OURS}"))
+        }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -585,20 +658,21 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     let function = Function::SerializedFMUstateSize;
-    unsafe {
-        call(c, function, |instance| {
-            if size.is_null() {
-                return null_argument(instance, function, "size");
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, function, |instance| {
+        if size.is_null() {
+            return null_argument(instance, function, "size");
+        }
+        match instance.fmu_state(FMUstate) {
+            Some(state) => {
+                // SAFETY: non-NULL, and the standard makes it a writable size_t.
+                unsafe { size.write(state.bytes.len()) };
+                fmi2OK
             }
-            match instance.fmu_state(FMUstate) {
-                Some(state) => {
-                    *size = state.bytes.len();
-                    fmi2OK
-                }
-                None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
-            }
-        })
-    }
+            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+        }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -609,27 +683,27 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     let function = Function::SerializeFMUstate;
-    unsafe {
-        call(c, function, |instance| {
-            let Some(state) = instance.fmu_state(FMUstate) else {
-                return instance.error(function, &format!("FMUstate {NOT_OURS}"));
-            };
-            let needed = state.bytes.len();
-            if size < needed {
-                return instance.error(
-                    function,
-                    &format!(
-                        "size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"
-                    ),
-                );
-            }
-            let Some(buffer) = array_mut(serializedState as *mut u8, needed) else {
-                return null_argument(instance, function, "serializedState");
-            };
-            buffer.copy_from_slice(&state.bytes);
-            fmi2OK
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, function, |instance| {
+        let Some(state) = instance.fmu_state(FMUstate) else {
+            return instance.error(function, &format!("FMUstate {NOT_OURS}"));
+        };
+        let needed = state.bytes.len();
+        if size < needed {
+            return instance.error(
+                function,
+                &format!("size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"),
+            );
+        }
+        // SAFETY: the standard makes `serializedState` NULL or `size`
+        // (>= needed) writable bytes.
+        let Some(buffer) = (unsafe { array_mut(serializedState as *mut u8, needed) }) else {
+            return null_argument(instance, function, "serializedState");
+        };
+        buffer.copy_from_slice(&state.bytes);
+        fmi2OK
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -640,22 +714,24 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     let function = Function::DeSerializeFMUstate;
-    unsafe {
-        call(c, function, |instance| {
-            if FMUstate.is_null() {
-                return null_argument(instance, function, "FMUstate");
-            }
-            let Some(bytes) = array(serializedState as *const u8, size) else {
-                return null_argument(instance, function, "serializedState");
-            };
-            // Bytes of another model, another interface version, truncated or
-            // corrupted are refused here, before anything is stored.
-            if let Err(message) = instance.check_snapshot(bytes) {
-                return instance.error(function, &message);
-            }
-            store_fmu_state(instance, function, FMUstate, bytes.to_vec())
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, function, |instance| {
+        if FMUstate.is_null() {
+            return null_argument(instance, function, "FMUstate");
+        }
+        // SAFETY: the standard makes `serializedState` NULL or `size` bytes.
+        let Some(bytes) = (unsafe { array(serializedState as *const u8, size) }) else {
+            return null_argument(instance, function, "serializedState");
+        };
+        // Bytes of another model, another interface version, truncated or
+        // corrupted are refused here, before anything is stored.
+        if let Err(message) = instance.check_snapshot(bytes) {
+            return instance.error(function, &message);
+        }
+        // SAFETY: non-NULL, and the standard makes it a writable fmi2FMUstate.
+        unsafe { store_fmu_state(instance, function, FMUstate, bytes.to_vec()) }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -669,7 +745,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
-    unsafe { not_provided(c, Function::GetDirectionalDerivative, "providesDirectionalDerivative=\"false\"") }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    not_provided(c, Function::GetDirectionalDerivative, "providesDirectionalDerivative=\"false\"")
 }
 
 #[unsafe(no_mangle)]
@@ -681,7 +759,9 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     value: *const fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    unsafe { not_provided(c, Function::SetRealInputDerivatives, "canInterpolateInputs=\"false\"") }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    not_provided(c, Function::SetRealInputDerivatives, "canInterpolateInputs=\"false\"")
 }
 
 #[unsafe(no_mangle)]
@@ -693,7 +773,9 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    unsafe { not_provided(c, Function::GetRealOutputDerivatives, "maxOutputDerivativeOrder=\"0\"") }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    not_provided(c, Function::GetRealOutputDerivatives, "maxOutputDerivativeOrder=\"0\"")
 }
 
 // ---------------------------------------------------------------------------
@@ -714,69 +796,74 @@ pub unsafe extern "C" fn fmi2DoStep(
             real_text(communicationStepSize)
         )
     };
-    unsafe {
-        call_with(c, Function::DoStep, arguments, |instance| {
-            instance.do_step(currentCommunicationPoint, communicationStepSize)
-        })
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call_with(c, Function::DoStep, arguments, |instance| {
+        instance.do_step(currentCommunicationPoint, communicationStepSize)
+    })
 }
 
 /// Steps are synchronous, so no step is ever in progress to cancel; the
 /// state machine refuses the call in every state this FMU can be in.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel"))
-    }
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel"))
 }
 
 /// Shared body of the status queries: checks the output pointer and answers
 /// with `answer`, or `fmi2Discard` when the status kind is not available.
+///
+/// # Safety
+/// `value` must be NULL or writable for one `T` (FMI 2.0).
 unsafe fn status_query<T>(
-    c: fmi2Component,
+    c: Component,
     function: Function,
     kind: fmi2StatusKind,
     value: *mut T,
     answer: impl FnOnce(&Instance, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
-    unsafe {
-        call_with(
-            c,
-            function,
-            |_| format!("s = {kind}"),
-            |instance| {
-                if value.is_null() {
-                    return null_argument(instance, function, "value");
+    call_with(
+        c,
+        function,
+        |_| format!("s = {kind}"),
+        |instance| {
+            if value.is_null() {
+                return null_argument(instance, function, "value");
+            }
+            match answer(instance, kind) {
+                Some(result) => {
+                    // SAFETY: non-NULL, and the caller's contract on `value`.
+                    unsafe { value.write(result) };
+                    fmi2OK
                 }
-                match answer(instance, kind) {
-                    Some(result) => {
-                        value.write(result);
-                        fmi2OK
-                    }
-                    None => {
-                        instance.log(
-                            fmi2Discard,
-                            crate::logging::LogCategory::Discard,
-                            &format!(
-                                "{}: status kind {kind} is not available (steps are synchronous)",
-                                function.name()
-                            ),
-                        );
-                        fmi2Discard
-                    }
+                None => {
+                    instance.log(
+                        fmi2Discard,
+                        crate::logging::LogCategory::Discard,
+                        &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
+                    );
+                    fmi2Discard
                 }
-            },
-        )
-    }
+            }
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `value` NULL or writable.
     unsafe { status_query(c, Function::GetStatus, s, value, |_, _| None) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `value` NULL or writable.
     unsafe {
         status_query(c, Function::GetRealStatus, s, value, |instance, kind| {
             (kind == fmi2LastSuccessfulTime).then(|| instance.last_successful_time())
@@ -790,6 +877,9 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `value` NULL or writable.
     unsafe { status_query(c, Function::GetIntegerStatus, s, value, |_, _| None) }
 }
 
@@ -799,7 +889,10 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
     // The model never asks to end the simulation.
+    // SAFETY: the standard makes `value` NULL or writable.
     unsafe {
         status_query(c, Function::GetBooleanStatus, s, value, |_, kind| (kind == fmi2Terminated).then_some(fmi2False))
     }
@@ -811,5 +904,8 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
+    let c = unsafe { Component::new(c) };
+    // SAFETY: the standard makes `value` NULL or writable.
     unsafe { status_query(c, Function::GetStringStatus, s, value, |_, _| None) }
 }
