@@ -127,6 +127,7 @@ fn main() {
         unsafe { libloading::Library::new(&library_path) }
             .unwrap_or_else(|e| panic!("cannot load {library_path}: {e} (run scripts/build-fmus first)")),
     );
+    // SAFETY: `library` is the FMU binary this crate built and stays loaded (leaked) for the whole run.
     let fmi: &'static Fmi = leak(unsafe { Fmi::loaded(library) }.expect("an FMI function is missing"));
     let (rounds, warmup, runs) = if args.quick { (100, 5, 5) } else { (4000, 50, 60) };
     let rounds = args.rounds.unwrap_or(rounds);

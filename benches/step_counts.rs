@@ -42,27 +42,32 @@ static BYTES: AtomicU64 = AtomicU64::new(0);
 
 struct Counting;
 
+// SAFETY: every method forwards to the system allocator with the caller's arguments unchanged and only counts on the side.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Relaxed);
         BYTES.fetch_add(layout.size() as u64, Relaxed);
+        // SAFETY: the caller's contract is GlobalAlloc's, passed on unchanged.
         unsafe { System.alloc(layout) }
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Relaxed);
         BYTES.fetch_add(layout.size() as u64, Relaxed);
+        // SAFETY: the caller's contract is GlobalAlloc's, passed on unchanged.
         unsafe { System.alloc_zeroed(layout) }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         REALLOCATIONS.fetch_add(1, Relaxed);
         BYTES.fetch_add(new_size as u64, Relaxed);
+        // SAFETY: the caller's contract is GlobalAlloc's, passed on unchanged.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         DEALLOCATIONS.fetch_add(1, Relaxed);
+        // SAFETY: the caller's contract is GlobalAlloc's, passed on unchanged.
         unsafe { System.dealloc(ptr, layout) }
     }
 }
@@ -81,6 +86,7 @@ static COSINES: AtomicU64 = AtomicU64::new(0);
 /// and `dlsym(RTLD_NEXT, ..)` would find nothing.
 fn libm() -> &'static libloading::Library {
     static LIBM: OnceLock<libloading::Library> = OnceLock::new();
+    // SAFETY: the system's libm, whose initialisers have no preconditions.
     LIBM.get_or_init(|| unsafe { libloading::Library::new("libm.so.6") }.expect("cannot dlopen libm.so.6"))
 }
 
@@ -115,6 +121,7 @@ pub unsafe extern "C" fn sincos(x: f64, s: *mut f64, c: *mut f64) {
     static NEXT: OnceLock<unsafe extern "C" fn(f64, *mut f64, *mut f64)> = OnceLock::new();
     SINES.fetch_add(1, Relaxed);
     COSINES.fetch_add(1, Relaxed);
+    // SAFETY: libm's sincos(double, double *, double *) with two valid out-pointers.
     unsafe { libm_function(&NEXT, b"sincos")(x, s, c) }
 }
 
@@ -356,6 +363,7 @@ fn main() {
         // A refused step (wrong communication point) formats and logs why.
         eprintln!("(the next log message is expected: a deliberately refused call)");
         let refused = Counts::of(|| {
+            // SAFETY: `plant.c` is a live instance; scalar arguments only.
             let status = unsafe { (fmi.do_step)(plant.c, 5.0, H, fmi_exporter::fmi2::types::fmi2True) };
             assert_eq!(status, fmi_exporter::fmi2::types::fmi2Status::fmi2Error);
         });

@@ -36,6 +36,7 @@ fn state_offset(bytes: &[u8]) -> usize {
 
 fn deserialize(fmu: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
     let mut state: fmi2FMUstate = ptr::null_mut();
+    // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
     let status = unsafe { fmi2DeSerializeFMUstate(fmu.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut state) };
     (status, state)
 }
@@ -48,6 +49,7 @@ fn fmu_states_the_host_did_not_free_are_freed_with_the_instance() {
         assert_eq!(fmu.step(0.001), fmi2OK);
         let mut states = [ptr::null_mut(); 3];
         for state in &mut states {
+            // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
             assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, state) }, fmi2OK);
         }
         let bytes = fmu.snapshot().unwrap();
@@ -71,11 +73,13 @@ fn an_fmu_state_of_another_instance_is_refused_and_changes_nothing() {
     a.initialize(0.0, &[("q1_0", 0.3)]);
     b.initialize(0.0, &[("q1_0", -0.3)]);
     let mut state_of_a: fmi2FMUstate = ptr::null_mut();
+    // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
     assert_eq!(unsafe { fmi2GetFMUstate(a.c, &mut state_of_a) }, fmi2OK);
     let before = b.snapshot().unwrap();
     let start = b.log.len();
     let mut size = 0usize;
     let mut buffer = vec![0u8; 4096];
+    // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
     unsafe {
         assert_eq!(fmi2SetFMUstate(b.c, state_of_a), fmi2Error);
         assert_eq!(fmi2SerializedFMUstateSize(b.c, state_of_a, &mut size), fmi2Error);
@@ -96,6 +100,7 @@ fn an_fmu_state_of_another_instance_is_refused_and_changes_nothing() {
     assert_eq!(b.snapshot().unwrap(), before);
     assert_eq!(b.get_reals(&["q1"]), vec![-0.3]);
     // a's state is still a's, intact.
+    // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
     unsafe {
         assert_eq!(fmi2SetFMUstate(a.c, state_of_a), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(a.c, &mut state_of_a), fmi2OK);
@@ -148,6 +153,7 @@ fn the_genuine_snapshot_of_every_reachable_state_is_accepted() {
     for model in MODELS {
         let mut fmu = Fmu::new(model);
         let mut saved = vec![fmu.snapshot().unwrap()];
+        // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
         unsafe {
             assert_eq!(fmi2SetupExperiment(fmu.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
             assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
@@ -163,11 +169,13 @@ fn the_genuine_snapshot_of_every_reachable_state_is_accepted() {
             assert_eq!(fmu.state(), InstanceState::StepFailed);
             saved.push(fmu.snapshot().unwrap());
         }
+        // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
         assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
         saved.push(fmu.snapshot().unwrap());
         for bytes in &saved {
             let (status, mut state) = deserialize(&fmu, bytes);
             assert_eq!(status, fmi2OK, "{model}: {:?}", fmu.log.all());
+            // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
             unsafe {
                 assert_eq!(fmi2SetFMUstate(fmu.c, state), fmi2OK, "{model}: {:?}", fmu.log.all());
                 assert_eq!(fmi2FreeFMUstate(fmu.c, &mut state), fmi2OK);
@@ -191,10 +199,12 @@ fn a_controller_fed_absurd_inputs_outputs_no_nan_and_its_state_still_restores() 
         let tau = [fmu.vr("tau")];
         let mut out = [0.0];
         let start = fmu.log.len();
+        // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
         assert_eq!(unsafe { fmi2GetReal(fmu.c, tau.as_ptr(), 1, out.as_mut_ptr()) }, fmi2Error, "{model}");
         let refusal = &fmu.log.since(start)[0].message;
         assert!(refusal.contains("q1 = 1e308") && refusal.contains("dq2 = -1e308"), "{model}: {refusal}");
         let mut state = ptr::null_mut();
+        // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
         unsafe {
             assert_eq!(fmi2GetFMUstate(fmu.c, &mut state), fmi2OK);
             assert_eq!(fmu.step(1e-3), fmi2Discard, "{model}");

@@ -273,12 +273,14 @@ impl Ctx {
     }
     fn own_state(&self) -> fmi2FMUstate {
         let mut state = ptr::null_mut();
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         assert_eq!(unsafe { fmi2GetFMUstate(self.c(), &mut state) }, fmi2OK);
         state
     }
     fn other_state(&mut self) -> fmi2FMUstate {
         let other = self.other.get_or_insert_with(|| Fmu::new(self.model));
         let mut state = ptr::null_mut();
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         assert_eq!(unsafe { fmi2GetFMUstate(other.c, &mut state) }, fmi2OK);
         state
     }
@@ -292,6 +294,7 @@ fn reach(model: &'static str, state: &str) -> Fmu {
     let init = |fmu: &mut Fmu| fmu.initialize(0.0, if controller { &[("Ts", 0.005)] } else { &[] });
     match state {
         "instantiated" => {}
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         "initialization mode" => unsafe {
             assert_eq!(fmi2SetupExperiment(fmu.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
             assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
@@ -313,6 +316,7 @@ fn reach(model: &'static str, state: &str) -> Fmu {
         "terminated" => {
             init(&mut fmu);
             assert_eq!(fmu.step(1e-3), fmi2OK);
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
             assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
         }
         other => panic!("cannot reach state {other}"),
@@ -365,6 +369,7 @@ unsafe fn getter(
 ) -> (fmi2Status, bool) {
     let vr_ptr = vr.map_or(ptr::null(), |v| v.as_ptr());
     let n = nvr.max(1);
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     unsafe {
         match function {
             "fmi2GetReal" | "fmi2GetRealOutputDerivatives" => {
@@ -415,6 +420,7 @@ unsafe fn setter(
 ) -> fmi2Status {
     let vr_ptr = vr.map_or(ptr::null(), |v| v.as_ptr());
     let text = c"text";
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     unsafe {
         match function {
             "fmi2SetReal" => fmi2SetReal(c, vr_ptr, nvr, values.map_or(ptr::null(), |v| v.as_ptr())),
@@ -453,6 +459,7 @@ unsafe fn call_defaults(function: &str, c: fmi2Component, time: f64) -> Outcome 
     let mut int = 0;
     let mut status = fmi2OK;
     let mut text: fmi2String = ptr::null();
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     let s = unsafe {
         match function {
             "fmi2FreeInstance" => {
@@ -542,6 +549,7 @@ fn instantiate_case(ctx: &mut Ctx, case: &str) -> Outcome {
         other => panic!("no fmi2Instantiate case {other:?}"),
     }
     let p = |s: &Option<CString>| s.as_ref().map_or(ptr::null(), |s| s.as_ptr());
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     let c = unsafe {
         fmi2Instantiate(
             p(&name),
@@ -564,6 +572,7 @@ fn instantiate_case(ctx: &mut Ctx, case: &str) -> Outcome {
     if !c.is_null() {
         if case == "instanceName=\"%s%n%d\"" {
             // The '%' arrive intact: the FMU passes its messages as "%s" arguments.
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
             let refused = unsafe { fmi2DoStep(c, 0.0, 1e-3, fmi2True) };
             assert_eq!(refused, fmi2Error);
             let records = log.all();
@@ -651,15 +660,19 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
     // Calls without an instance.
     match (f, case) {
         ("fmi2GetTypesPlatform", _) => {
+            // SAFETY: fmi2GetTypesPlatform returns a static NUL-terminated string.
             return Outcome::Text(unsafe { std::ffi::CStr::from_ptr(fmi2GetTypesPlatform()) }.to_str().unwrap().into());
         }
         ("fmi2GetVersion", _) => {
+            // SAFETY: fmi2GetVersion returns a static NUL-terminated string.
             return Outcome::Text(unsafe { std::ffi::CStr::from_ptr(fmi2GetVersion()) }.to_str().unwrap().into());
         }
         ("fmi2Instantiate", _) => return instantiate_case(ctx, case),
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         (_, "c=NULL") => return unsafe { call_defaults(f, ptr::null_mut(), 0.0) },
         (_, "c=foreign pointer") => {
             let foreign = ctx.foreign();
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
             return unsafe { call_defaults(f, foreign, 0.0) };
         }
         _ => {}
@@ -669,13 +682,16 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
     if case == "defaults" && f != "fmi2ExitInitializationMode" && f != "fmi2EnterInitializationMode" {
         ctx.mark();
         if f == "fmi2FreeInstance" {
+            // SAFETY: `c` is a live instance, freed once here.
             unsafe { fmi2FreeInstance(c) };
             ctx.fmu.as_mut().unwrap().c = ptr::null_mut();
             return Outcome::Freed;
         }
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         return unsafe { call_defaults(f, c, time) };
     }
 
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     let status = unsafe {
         match f {
             "fmi2FreeInstance" => {
@@ -1019,6 +1035,7 @@ fn first_variable(model: &str, setter: &str) -> &'static str {
 fn deserialize_own(ctx: &Ctx, bytes: &[u8]) -> fmi2FMUstate {
     let mut state = ptr::null_mut();
     let status =
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         unsafe { fmi2DeSerializeFMUstate(ctx.c(), bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut state) };
     assert_eq!(status, fmi2OK, "{:?}", ctx.fmu().log.all());
     state
@@ -1026,6 +1043,7 @@ fn deserialize_own(ctx: &Ctx, bytes: &[u8]) -> fmi2FMUstate {
 
 /// A status query into a sentinel; returns the status and what was written.
 unsafe fn status_query(f: &str, c: fmi2Component, kind: fmi2StatusKind, null: bool) -> (fmi2Status, Option<f64>) {
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     unsafe {
         match f {
             "fmi2GetStatus" => {
@@ -1061,6 +1079,7 @@ unsafe fn status_query(f: &str, c: fmi2Component, kind: fmi2StatusKind, null: bo
 fn do_step_case(ctx: &mut Ctx, case: &str) -> fmi2Status {
     let c = ctx.c();
     let t = ctx.fmu().time;
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     let step = |cp: f64, h: f64, flag: fmi2Boolean| unsafe { fmi2DoStep(c, cp, h, flag) };
     match case {
         "tau=1.7e308 set before" => assert_eq!(ctx.fmu().set_reals(&[("tau", HUGE_TORQUE)]), fmi2OK),
@@ -1099,6 +1118,7 @@ fn do_step_case(ctx: &mut Ctx, case: &str) -> fmi2Status {
         // by the continuation).
         let fmu = ctx.fmu.as_mut().unwrap();
         let mut last = 0.0;
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         assert_eq!(unsafe { fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut last) }, fmi2OK);
         fmu.time = last;
     }
@@ -1107,6 +1127,7 @@ fn do_step_case(ctx: &mut Ctx, case: &str) -> fmi2Status {
 
 /// After the row: the instance still works like a fresh one.
 fn assert_usable(fmu: &mut Fmu, row: &Row) {
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
     let status = unsafe { fmi2Reset(fmu.c) };
     assert_eq!(status, fmi2OK, "{DATA}:{}: fmi2Reset after the call: {:?}", row.line, fmu.log.all());
     let input = if row.model == "FlexibleJoint" {
@@ -1154,6 +1175,7 @@ fn check_row(row: &Row) {
     // The state afterwards.
     let alive = ctx.fmu.as_ref().filter(|f| !f.c.is_null());
     let after = match (&outcome, alive, &ctx.created) {
+        // SAFETY: `c` is a live instance the exporter made (an Instance).
         (Outcome::Instance(true), _, Some((c, _))) => unsafe { (*(*c as *const Instance)).state.name().to_string() },
         (Outcome::Freed, ..) => "freed".into(),
         (_, Some(fmu), _) if Some(fmu.state()) == state_before => "same".into(),
@@ -1203,7 +1225,9 @@ fn check_row(row: &Row) {
         assert_usable(fmu, row);
     }
     if let Some((c, log)) = ctx.created.take() {
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the case says; the exporter must detect those.
         assert_eq!(unsafe { fmi2Reset(c) }, fmi2OK, "{here}");
+        // SAFETY: `c` is a live instance, freed once here.
         unsafe { fmi2FreeInstance(c) };
         drop(log);
     }

@@ -426,6 +426,7 @@ fn run_op(world: &mut World, op: &Op) {
                 7 => (name, succeeds) = (CString::new("").unwrap(), false),
                 _ => {}
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let c = unsafe {
                 fmi2Instantiate(name.as_ptr(), kind, guid_text.as_ptr(), ptr::null(), &functions, fmi2False, fmi2False)
             };
@@ -444,6 +445,7 @@ fn run_op(world: &mut World, op: &Op) {
         }
         Op::FreeInstance { slot } => {
             if world.slots[slot].is_none() {
+                // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 unsafe { fmi2FreeInstance(ptr::null_mut()) };
             }
             world.free_slot(slot);
@@ -451,6 +453,7 @@ fn run_op(world: &mut World, op: &Op) {
         Op::NullInstance { function } => {
             let c = ptr::null_mut();
             let mut real = 0.0;
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe {
                 match function {
                     0 => fmi2DoStep(c, 0.0, 1e-3, fmi2True),
@@ -507,6 +510,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
     let c = world.c(slot_index);
     if c.is_null() {
         // The slot is empty: the call goes to a NULL instance.
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
         let status = unsafe { fmi2Terminate(c) };
         expect(world, None, "NULL instance", status, fmi2Error, 0, op);
         return;
@@ -530,6 +534,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 } else {
                     slot.filter[3] = false;
                 }
+                // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, 0, ptr::null()) }
             } else {
                 let index = category as usize - 1;
@@ -539,6 +544,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 } else {
                     want = fmi2Error;
                 }
+                // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, 1, [name.as_ptr()].as_ptr()) }
             };
             ("fmi2SetDebugLogging", status, want)
@@ -551,6 +557,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 slot.predicted.time = t;
                 slot.fmu.time = t;
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe { fmi2SetupExperiment(c, fmi2False, 0.0, t, fmi2False, 0.0) };
             ("fmi2SetupExperiment", status, want)
         }
@@ -559,6 +566,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             if want == fmi2OK {
                 slot.predicted.state = S::InitializationMode;
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2EnterInitializationMode", unsafe { fmi2EnterInitializationMode(c) }, want)
         }
         Op::Exit { .. } => {
@@ -571,6 +579,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 slot.predicted.state = S::StepComplete;
                 start_state_outputs(spec, &mut slot.predicted.values);
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2ExitInitializationMode", unsafe { fmi2ExitInitializationMode(c) }, want)
         }
         Op::Terminate { .. } => {
@@ -578,6 +587,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             if want == fmi2OK {
                 slot.predicted.state = S::Terminated;
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2Terminate", unsafe { fmi2Terminate(c) }, want)
         }
         Op::Reset { .. } => {
@@ -586,6 +596,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 slot.predicted = Predicted::fresh(spec);
                 slot.fmu.time = 0.0;
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2Reset", unsafe { fmi2Reset(c) }, want)
         }
         Op::Get { kind, ref vars, null, .. } => {
@@ -604,6 +615,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             };
             let vr_ptr = if vr_null { ptr::null() } else { vrs.as_ptr() };
             let nvr = vrs.len();
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let (function, status) = unsafe {
                 let mut reals = vec![0.0; nvr];
                 let mut ints = vec![0; nvr];
@@ -693,6 +705,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let vr_ptr = if vr_null { ptr::null() } else { vrs.as_ptr() };
             let nvr = vrs.len();
             let texts: Vec<fmi2String> = vrs.iter().map(|_| c"x".as_ptr()).collect();
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let (function, status) = unsafe {
                 match (kind, string) {
                     (_, true) => (
@@ -739,6 +752,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 }
             }
             let started = std::time::Instant::now();
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe { fmi2DoStep(c, cp, h, fmi2True) };
             assert!(started.elapsed().as_secs_f64() < 2.0, "fmi2DoStep took {:?}: {op:?}", started.elapsed());
             ("fmi2DoStep", status, want)
@@ -764,6 +778,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let mut int = -1;
             let mut status_value = fmi2Pending;
             let mut text = ptr::null();
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe {
                 match (function, null) {
                     (0, false) => fmi2GetStatus(c, kind, &mut status_value),
@@ -800,6 +815,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let before = handle;
             let legal = handle.is_null() || own.contains(&handle);
             let want = if allowed("FMUstate", state) && !pointer_null && legal { fmi2OK } else { fmi2Error };
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe { fmi2GetFMUstate(c, if pointer_null { ptr::null_mut() } else { &mut handle }) };
             if status == fmi2OK {
                 if before.is_null() {
@@ -824,6 +840,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
                 slot.fmu.time = restored.time;
                 slot.predicted = restored;
             }
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2SetFMUstate", unsafe { fmi2SetFMUstate(c, handle) }, want)
         }
         Op::FreeFMUstate { pick: which, .. } => {
@@ -833,6 +850,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let own = slot.states.iter().position(|(h, _)| *h == handle);
             let want =
                 if allowed("FMUstate", state) && (handle.is_null() || own.is_some()) { fmi2OK } else { fmi2Error };
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe { fmi2FreeFMUstate(c, &mut handle) };
             if status == fmi2OK {
                 assert!(handle.is_null());
@@ -845,11 +863,13 @@ fn run_instance_op(world: &mut World, op: &Op) {
         Op::Serialize { pick: which, size, .. } => {
             let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
             let Some(handle) = pick(&own, which) else {
+                // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 let status = unsafe { fmi2SerializeFMUstate(c, ptr::null_mut(), ptr::null_mut(), 0) };
                 expect(world, Some(slot_index), "fmi2SerializeFMUstate", status, fmi2Error, log_start, op);
                 return;
             };
             let mut exact = 0usize;
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let size_status = unsafe { fmi2SerializedFMUstateSize(c, handle, &mut exact) };
             assert_eq!(size_status, if allowed("FMUstate", state) { fmi2OK } else { fmi2Error });
             let (given, null_buffer) = match size {
@@ -866,6 +886,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             };
             let mut buffer = vec![0u8; exact + 10];
             let p = if null_buffer { ptr::null_mut() } else { buffer.as_mut_ptr() as *mut fmi2Byte };
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let status = unsafe { fmi2SerializeFMUstate(c, handle, p, given) };
             if status == fmi2OK {
                 buffer.truncate(exact);
@@ -896,6 +917,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let before = handle;
             let want = if allowed("FMUstate", state) && intact && source_model == model { fmi2OK } else { fmi2Error };
             let status =
+                // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut handle) };
             if status == fmi2OK {
                 if before.is_null() {
@@ -914,6 +936,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let one = [0u32];
             let order = [1];
             let mut out = [0.0];
+            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             let (name, status) = unsafe {
                 match function {
                     0 => (
@@ -950,6 +973,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
 /// exactly the predicted FMU states.
 fn check_world(world: &World, op: &Op) {
     for slot in world.slots.iter().flatten() {
+        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
         let instance = unsafe { &*(slot.fmu.c as *const Instance) };
         assert_eq!(instance.state, slot.predicted.state, "{} after {op:?}", slot.model);
         assert_eq!(instance.live_fmu_states(), slot.states.len(), "FMU states held by {} after {op:?}", slot.model);

@@ -67,10 +67,13 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
         record.extend(fmu.get_reals(names).iter().map(|v| v.to_bits()));
         step += 1;
         if step == 1000 && saved.is_null() {
+            // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
             assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut saved) }, fmi2OK);
         }
         if step == 2000 && !restored {
+            // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
             assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, saved) }, fmi2OK);
+            // SAFETY: `c` is a live instance; every pointer is valid for the call and every array holds the count passed.
             assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut saved) }, fmi2OK);
             restored = true;
             step = 1000;

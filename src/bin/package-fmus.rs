@@ -11,7 +11,7 @@
 //! convention), else the time of the checked-out commit, never the clock: two
 //! packagings of one commit give the same bytes.
 //!
-//! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
+//! Usage: `package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]`
 
 use flexjoint_fmu::{models, ssp};
 use fmi_exporter::fmi2::xml;

@@ -141,7 +141,7 @@ pub struct ModelSpec {
     /// The units the variables may name, with their base units and display
     /// units (`<UnitDefinitions>` lists those that are used).
     pub units: &'static [Unit],
-    /// Who generated the FMU, its version and terms (see [`crate::provenance!`]).
+    /// Who generated the FMU, its version and terms (see [`provenance!`](macro@crate::provenance)).
     pub provenance: &'static Provenance,
     pub default_experiment: DefaultExperiment,
     /// HTML fragment for `documentation/index.html`: what the model is, its

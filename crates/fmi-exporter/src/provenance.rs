@@ -2,7 +2,7 @@
 //! attributes `generationTool`, `version`, `author`, `copyright`, `license`
 //! and `generationDateAndTime` of `modelDescription.xml`.
 //!
-//! The FMU crate declares them once with [`provenance!`](crate::provenance),
+//! The FMU crate declares them once with [`provenance!`](macro@crate::provenance),
 //! which reads its own `Cargo.toml` (version, authors, license) and takes the
 //! copyright line. The generation time is not read from the clock: the
 //! packager passes it (e.g. from `SOURCE_DATE_EPOCH` or the commit), so that

@@ -479,8 +479,11 @@ impl Fmu {
         let vr = [self.vr(name)];
         let status = match self.spec.variables[vr[0] as usize].kind {
             // SAFETY (all three): one value reference and one value, both valid.
+            // SAFETY: one value reference and one value of the setter's type, both valid.
             Type::Real => unsafe { (self.fmi.set_real)(self.c, vr.as_ptr(), 1, &value) },
+            // SAFETY: one value reference and one value of the setter's type, both valid.
             Type::Integer => unsafe { (self.fmi.set_integer)(self.c, vr.as_ptr(), 1, &(value as fmi2Integer)) },
+            // SAFETY: one value reference and one value of the setter's type, both valid.
             Type::Boolean => unsafe {
                 (self.fmi.set_boolean)(self.c, vr.as_ptr(), 1, &(if value != 0.0 { fmi2True } else { fmi2False }))
             },
