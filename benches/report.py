@@ -103,9 +103,13 @@ SYNC = re.compile(r"\b(Mutex|RwLock|Condvar|Barrier|Once|OnceLock|OnceCell|LazyL
 
 
 def sync_primitives() -> list[str]:
-    """file:line of every lock, once-cell, atomic or mutable static in src/."""
+    """file:line of every lock, once-cell, atomic or mutable static in the
+    code the FMU binary is built from (src/ and the crates it links; the
+    dev-only host crates/fmi2-host is not part of it)."""
     hits = []
-    for path in sorted((REPO / "src").rglob("*.rs")):
+    roots = [REPO / "src", REPO / "crates" / "fmi-exporter" / "src", REPO / "crates" / "flexjoint-dynamics" / "src",
+             REPO / "crates" / "number-text" / "src"]
+    for path in sorted(p for root in roots for p in root.rglob("*.rs")):
         for number, line in enumerate(path.read_text().splitlines(), 1):
             code = line.split("//", 1)[0]
             if SYNC.search(code):
@@ -286,10 +290,10 @@ def main() -> None:
     overhead = {key: med[f"capi.loop.{key}"] - med[f"direct.loop.{key}"] for key, _ in laws}
     sync = sync_primitives()
     locks = (
-        "`src/` holds no lock (a search for `Mutex`, `RwLock`, `Once*`, `Lazy*`, atomics, `thread_local` and "
+        "the FMU's code holds no lock (a search for `Mutex`, `RwLock`, `Once*`, `Lazy*`, atomics, `thread_local` and "
         "`static mut` finds none)"
         if not sync
-        else "`src/` has synchronization primitives at " + ", ".join(sync) + " (check whether the step path takes them)"
+        else "the FMU's code has synchronization primitives at " + ", ".join(sync) + " (check whether the step path takes them)"
     )
     say(
         f"Log messages on the step path: {messages:.0f} in those steps"
@@ -522,7 +526,7 @@ def main() -> None:
     say("")
     say(
         "Counted by a counting `#[global_allocator]` in `benches/step_counts.rs`, which links the crate's "
-        "rlib and calls its exported functions (`flexjoint_fmu::fmi2::api::fmi2DoStep`, ...) through the "
+        "rlib and calls its exported functions (`fmi_exporter::fmi2::api::fmi2DoStep`, ...) through the "
         "same function-pointer table as the timing benchmark: the very code of the `.so`, allocating "
         "through the counter (a dlopened `.so` would use its own allocator). Counting starts right after "
         "`fmi2ExitInitializationMode`, with no warm-up."
@@ -729,13 +733,13 @@ def main() -> None:
         "not define one (`c_variadic` is unstable), and handing the FMU a non-variadic Rust function "
         "transmuted to the variadic type is undefined behaviour in Rust's terms, even though the x86_64 SysV "
         "ABI passes the named arguments identically and such a callee would work in practice. The sound "
-        "option is a real C function: `benches/support/logger.c`, compiled by the `cc` crate in the build "
-        "script of a tiny path dev-dependency (`benches/support`, since a benchmark cannot have a build "
-        "script of its own). It prints to stderr and counts, which is how the log-message counts above are "
-        "taken."
+        "option is a real C function: `crates/fmi2-host/src/logger.c`, compiled by the `cc` crate in the "
+        "build script of the workspace's dev-only FMI host (`crates/fmi2-host`, which the tests and the "
+        "memory-check example use too). It formats the message, hands it to the instance's log (and, "
+        "for the benchmarks, to stderr) and counts, which is how the log-message counts above are taken."
     )
     say(
-        "- **GUIDs** come from the crate: `flexjoint_fmu::fmi2::xml::guid(spec)` for each "
+        "- **GUIDs** come from the crate: `fmi_exporter::fmi2::xml::guid(spec)` for each "
         "`flexjoint_fmu::registry()` entry, computed once by the benchmark before any measurement; value "
         "references are looked up by name in the crate's declarations, as a host reads them from the XML. "
         "A NULL from `fmi2Instantiate` (a library older than the crate) stops the benchmark."

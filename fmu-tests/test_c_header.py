@@ -81,7 +81,7 @@ def test_shipped_header_compiles_alone(c_compiler, header, tmp_path):
 
 
 def test_shipped_standard_headers_are_the_standards(header, standard_headers):
-    # The copies in src/fmi2/headers/ (shipped in dist/include/) are fmpy's
+    # The copies in crates/fmi-exporter/src/fmi2/headers/ (shipped in dist/include/) are fmpy's
     # copies of the FMI 2.0 standard's headers, byte for byte.
     for name in ("fmi2TypesPlatform.h", "fmi2FunctionTypes.h", "fmi2Functions.h"):
         assert (header.parent / name).read_bytes() == (standard_headers / name).read_bytes(), name

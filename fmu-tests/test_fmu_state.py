@@ -211,7 +211,7 @@ def fnv1a(data: bytes) -> int:
 
 def reseal(body: bytes) -> bytes:
     """`body` (everything but the checksum) with its FNV-1a checksum appended,
-    as src/fmi2/snapshot.rs documents the format."""
+    as crates/fmi-exporter/src/snapshot.rs documents the format."""
     return body + struct.pack("<Q", fnv1a(body))
 
 

@@ -38,17 +38,19 @@ import fmpy  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
+from study.cases import CASES, COMMUNICATION_STEP  # noqa: E402
 from study.closed_loop import Scenario, run  # noqa: E402
 
-# The paper's case 1, as in study/cases.py and benches/common/mod.rs.
-X0 = (0.3, 0.5, 0.3, 0.5)
-STOP_TIME = 10.0
-STEP = 1e-3
+# The paper's case 1, declared once in src/models/closed_loop.rs and read
+# back from the SSP files (study/cases.py); benches/common/mod.rs uses the same.
+X0 = CASES["regulation"].x0
+STOP_TIME = CASES["regulation"].stop_time
+STEP = COMMUNICATION_STEP
 CONTROLLERS = {"synergetic": "SynergeticController", "sliding_mode": "SlidingModeController"}
 
 
 def scenario(controller: str, stop_time: float) -> Scenario:
-    return Scenario(controller, stop_time, step=STEP, x0=X0, reference={"shape": 0, "value": 0.0})
+    return Scenario(controller, stop_time, step=STEP, x0=X0, reference=CASES["regulation"].reference)
 
 
 @contextlib.contextmanager

@@ -1,6 +1,6 @@
 """How long the plant's largest allowed communication step takes: h = 1e4 s
 with max_step = 1e-3 s is exactly 10^7 RK4 sub-steps, the most one
-fmi2DoStep attempts (src/physics/integrator.rs, MAX_SUBSTEPS). Prints the
+fmi2DoStep attempts (crates/flexjoint-dynamics/src/physics/integrator.rs, MAX_SUBSTEPS). Prints the
 process CPU time and the wall time of each of three runs through fmpy's
 FMU2Slave, for the README's figure. A measurement, not a test.
 

@@ -15,6 +15,7 @@ use flexjoint_fmu::control::{
     OuterManifold, ReferenceSample, SlidingModeController, SlidingModeGains, SynergeticController, SynergeticGains,
     Trajectory,
 };
+use flexjoint_fmu::models::closed_loop::{self, Case};
 use flexjoint_fmu::physics::{FlexibleJointParams, Rk4, State};
 use fmi_exporter::ModelSpec;
 use std::fmt::{self, Write as _};
@@ -66,31 +67,29 @@ pub const STATE: [&str; 4] = ["q1", "dq1", "q2", "dq2"];
 /// The plant's parameters of its initial state, in the order of STATE.
 pub const INITIAL_STATE: [&str; 4] = ["q1_0", "dq1_0", "q2_0", "dq2_0"];
 pub const REFERENCE: [&str; 5] = ["xd", "dxd", "d2xd", "d3xd", "d4xd"];
-/// The paper's initial state, also the regulation case's.
-pub const X0: State = [0.3, 0.5, 0.3, 0.5];
-pub const H: f64 = 1e-3;
+/// The paper's initial state, the regulation case's (`models::closed_loop::CASES`).
+pub const X0: State = closed_loop::PAPER_INITIAL_STATE;
+/// The communication step of the paper's cases.
+pub const H: f64 = closed_loop::COMMUNICATION_STEP;
 
-#[derive(Clone, Copy, Debug)]
-pub enum Shape {
-    /// Reference shape 0: constant `value`.
-    Constant(f64),
-    /// Reference shape 1: amplitude sin(omega t).
-    Sine { amplitude: f64, omega: f64 },
-}
-
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct Scenario {
     pub law: Law,
+    /// The paper's case, declared once in `models::closed_loop`.
+    pub case: &'static Case,
     pub x0: State,
-    pub shape: Shape,
     pub h: f64,
 }
 
 impl Scenario {
-    /// The paper's case 1 (`study/cases.py` "regulation"): from X0 to the
-    /// origin, 10 s at 1 ms.
+    fn of_case(law: Law, name: &str) -> Self {
+        let case = Case::named(name);
+        Scenario { law, case, x0: case.initial_state, h: H }
+    }
+
+    /// The paper's case 1 ("regulation"): from X0 to the origin, 10 s at 1 ms.
     pub fn regulation(law: Law) -> Self {
-        Scenario { law, x0: X0, shape: Shape::Constant(0.0), h: H }
+        Self::of_case(law, "regulation")
     }
 
     /// The paper's case 2 ("tracking"): q1 follows sin(0.5 t) from rest. The
@@ -98,16 +97,11 @@ impl Scenario {
     /// order one, so sin and cos cost what they cost in general (regulation
     /// decays to 1e-15, where glibc's sin takes a shortcut).
     pub fn tracking(law: Law) -> Self {
-        Scenario { law, x0: [0.0; 4], shape: Shape::Sine { amplitude: 1.0, omega: 0.5 }, h: H }
+        Self::of_case(law, "tracking")
     }
 
     pub fn trajectory(&self) -> Trajectory {
-        match self.shape {
-            Shape::Constant(value) => Trajectory::Constant { value },
-            Shape::Sine { amplitude, omega } => {
-                Trajectory::Sine { amplitude, angular_frequency: omega, phase: 0.0, offset: 0.0 }
-            }
-        }
+        self.case.trajectory()
     }
 }
 
@@ -183,16 +177,8 @@ impl ClosedLoop {
         for s in [&reference, &controller, &plant] {
             s.setup_experiment(0.0);
         }
-        match scenario.shape {
-            Shape::Constant(value) => {
-                reference.set("shape", 0.0);
-                reference.set("value", value);
-            }
-            Shape::Sine { amplitude, omega } => {
-                reference.set("shape", 1.0);
-                reference.set("amplitude", amplitude);
-                reference.set("omega", omega);
-            }
+        for &(parameter, value) in scenario.case.reference {
+            reference.set(parameter.name(), value);
         }
         for (name, value) in INITIAL_STATE.iter().zip(scenario.x0) {
             plant.set(name, value);

@@ -42,12 +42,15 @@ pub struct Case {
     pub reference: &'static [(reference::Var, f64)],
 }
 
+/// The paper's initial state x0 = (q1, dq1, q2, dq2), of case 1.
+pub const PAPER_INITIAL_STATE: [f64; 4] = [0.3, 0.5, 0.3, 0.5];
+
 pub const CASES: [Case; 2] = [
     Case {
         name: "regulation",
         description: "Case 1 of the paper: from x0 = (0.3, 0.5, 0.3, 0.5) to the origin",
         stop_time: 10.0,
-        initial_state: [0.3, 0.5, 0.3, 0.5],
+        initial_state: PAPER_INITIAL_STATE,
         reference: &[(reference::Var::Shape, reference::SHAPE_CONSTANT as f64), (reference::Var::Value, 0.0)],
     },
     Case {
@@ -64,6 +67,23 @@ pub const CASES: [Case; 2] = [
         ],
     },
 ];
+
+impl Case {
+    /// The case named `name`.
+    pub fn named(name: &str) -> &'static Case {
+        CASES.iter().find(|case| case.name == name).unwrap_or_else(|| panic!("no case {name}"))
+    }
+
+    /// The reference trajectory of the case, as the Reference FMU computes
+    /// it from its start values and the case's parameters.
+    pub fn trajectory(&self) -> crate::control::Trajectory {
+        let mut values = fmi_exporter::Values::from_start_values(reference::SPEC.variables);
+        for &(parameter, value) in self.reference {
+            values[parameter] = value;
+        }
+        reference::trajectory(&values)
+    }
+}
 
 /// Plant outputs and the controller inputs they feed.
 const MEASUREMENTS: [(plant::Var, Variable); 4] = [

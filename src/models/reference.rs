@@ -50,7 +50,8 @@ pub static SPEC: ModelSpec = ModelSpec {
 /// The reference is a function of time and parameters only: no state.
 struct ReferenceModel;
 
-fn trajectory(values: &Values) -> Trajectory {
+/// The trajectory the parameters in `values` describe.
+pub fn trajectory(values: &Values) -> Trajectory {
     match values.integer(Var::Shape) {
         SHAPE_CONSTANT => Trajectory::Constant { value: values[Var::Value] },
         SHAPE_SINE => Trajectory::Sine {
