@@ -12,6 +12,10 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 ELF_MAGIC = b"\x7fELF"
+PE_MAGIC = b"MZ"
+# The binaries every FMU of dist/ carries (scripts/build-fmus --all-platforms;
+# README "Platforms"): folder, extension, magic number of the file.
+SHIPPED_BINARIES = [("linux64", "so", ELF_MAGIC), ("win64", "dll", PE_MAGIC), ("aarch64-linux", "so", ELF_MAGIC)]
 
 
 def test_dist_holds_the_plant(dist_fmus, plant_path):
@@ -43,11 +47,12 @@ def layout_problems(archive: zipfile.ZipFile, identifier: str) -> list[str]:
     if "modelDescription.xml" not in names:
         problems.append("no modelDescription.xml at the root")
     # Case matters on Linux: the file name must be the identifier exactly.
-    binary = f"binaries/linux64/{identifier}.so"
-    if binary not in names:
-        problems.append(f"no {binary}")
-    elif archive.read(binary)[:4] != ELF_MAGIC:
-        problems.append(f"{binary} is not an ELF file")
+    for folder, extension, magic in SHIPPED_BINARIES:
+        binary = f"binaries/{folder}/{identifier}.{extension}"
+        if binary not in names:
+            problems.append(f"no {binary}")
+        elif archive.read(binary)[: len(magic)] != magic:
+            problems.append(f"{binary} is not a {extension} file")
     if "documentation/index.html" not in names:
         problems.append("no documentation/index.html")
     if archive.testzip() is not None:
@@ -69,9 +74,12 @@ def test_zip_layout(fmu_path):
         ("backslashes", lambda n: n.replace("/", "\\"), "backslash"),
         ("no documentation", lambda n: None if n.startswith("documentation/") else n, "documentation"),
         ("binary misnamed", lambda n: n.replace(".so", ".SO"), "binaries/linux64"),
+        ("no win64", lambda n: None if n.startswith("binaries/win64/") else n, "binaries/win64"),
+        ("aarch64 in a 2.0-only folder", lambda n: n.replace("aarch64-linux", "linuxarm64"), "binaries/aarch64-linux"),
         ("description in a folder", lambda n: "fmu/" + n if n == "modelDescription.xml" else n, "modelDescription"),
     ],
-    ids=["dot-slash", "backslashes", "no-documentation", "binary-misnamed", "description-in-folder"],
+    ids=["dot-slash", "backslashes", "no-documentation", "binary-misnamed", "no-win64", "aarch64-misplaced",
+         "description-in-folder"],
 )
 def test_layout_check_detects_damage(plant_path, tmp_path, damage, rename, expected):
     # Negative control: the checker must see each kind of damage in a copy of
@@ -151,6 +159,22 @@ def test_documentation_belongs_to_this_build(fmu_path):
     # The page states the GUID: a page from another build would differ.
     md = read_model_description(str(fmu_path))
     assert md.guid in _documentation(fmu_path), f"{fmu_path.name}: documentation does not state GUID {md.guid}"
+
+
+def listed_platforms(page: str) -> set[str]:
+    """The binary folders the documentation lists (its "Platforms" section)."""
+    return set(re.findall(r"<li><code>binaries/([^/<]+)/</code>", page))
+
+
+def test_documentation_lists_the_platforms_of_its_binaries(fmu_path):
+    with zipfile.ZipFile(fmu_path) as archive:
+        folders = {n.split("/")[1] for n in archive.namelist() if n.startswith("binaries/") and not n.endswith("/")}
+    page = _documentation(fmu_path)
+    assert listed_platforms(page) == folders, f"{fmu_path.name}: the page lists {listed_platforms(page)}, has {folders}"
+    assert folders >= {folder for folder, _, _ in SHIPPED_BINARIES}
+    # What each folder holds, read from the binary's header by the packager.
+    assert "<code>binaries/win64/</code>: PE x86-64" in page
+    assert "<code>binaries/aarch64-linux/</code>: ELF aarch64" in page
 
 
 # ---------------------------------------------------------------------------

@@ -6,24 +6,40 @@
 //! committed (`modelDescription/<Model>.xml`, `docs/VARIABLES.md`), which
 //! tests compare with what the code generates.
 //!
-//! Usage: package-fmus <path to libflexjoint_fmu.so> <output folder> [--refresh-committed]
+//! Usage: package-fmus <output folder> <platform>=<library>... [--refresh-committed]
+//! e.g. `package-fmus dist linux64=target/release/libflexjoint_fmu.so`; each
+//! library goes into `binaries/<platform>/` of every FMU.
 
+use flexjoint_fmu::fmi2::package::Binary;
 use flexjoint_fmu::fmi2::{docs, package, xml};
 use flexjoint_fmu::{models, ssp};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+const USAGE: &str = "usage: package-fmus <output folder> <platform>=<library>... [--refresh-committed]";
+
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [library, out, rest @ ..] = args.as_slice() else {
-        return Err("usage: package-fmus <libflexjoint_fmu.so> <output folder> [--refresh-committed]".into());
+    let [out, rest @ ..] = args.as_slice() else {
+        return Err(USAGE.into());
     };
-    let library_bytes = std::fs::read(library).map_err(|e| format!("cannot read {library}: {e}"))?;
-    let refresh = match rest {
-        [] => false,
-        [flag] if flag == "--refresh-committed" => true,
-        _ => return Err(format!("unexpected arguments {rest:?}")),
-    };
+    let mut refresh = false;
+    let mut libraries: Vec<(String, Vec<u8>)> = Vec::new();
+    for arg in rest {
+        if arg == "--refresh-committed" {
+            refresh = true;
+        } else if let Some((platform, library)) = arg.split_once('=') {
+            let bytes = std::fs::read(library).map_err(|e| format!("cannot read {library}: {e}"))?;
+            libraries.push((platform.to_string(), bytes));
+        } else {
+            return Err(format!("unexpected argument {arg:?}; {USAGE}"));
+        }
+    }
+    if libraries.is_empty() {
+        return Err(format!("no library given; {USAGE}"));
+    }
+    let binaries: Vec<Binary> =
+        libraries.iter().map(|(platform, library)| Binary { platform, library }).collect();
     let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
     let write = |path: PathBuf, content: String| -> Result<(), String> {
         std::fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
@@ -36,7 +52,7 @@ fn run() -> Result<(), String> {
     for spec in flexjoint_fmu::registry() {
         spec.check_declaration()?;
         let destination = out.join(format!("{}.fmu", spec.name));
-        package::write_fmu(spec, &library_bytes, &destination)
+        package::write_fmu(spec, &binaries, &destination)
             .map_err(|e| format!("{}: {e}", destination.display()))?;
         println!("wrote {}", destination.display());
         if refresh {

@@ -61,7 +61,9 @@ pub fn variables_document(specs: &[&ModelSpec]) -> String {
     out
 }
 
-pub fn index_html(spec: &ModelSpec) -> String {
+/// `documentation/index.html`. `platforms` are the FMU's binary folders
+/// with what each holds (`package::binary_kind`), listed on the page.
+pub fn index_html(spec: &ModelSpec, platforms: &[(&str, &str)]) -> String {
     let mut out = String::new();
     let _ = write!(
         out,
@@ -76,6 +78,11 @@ pub fn index_html(spec: &ModelSpec) -> String {
         tool = super::xml::GENERATION_TOOL,
     );
     out.push_str(spec.documentation_html);
+    out.push_str("<h2>Platforms</h2>\n<p>Binaries in this FMU:</p>\n<ul>\n");
+    for (platform, kind) in platforms {
+        let _ = writeln!(out, "<li><code>binaries/{}/</code>: {}</li>", escape(platform), escape(kind));
+    }
+    out.push_str("</ul>\n");
     out.push_str("\n<h2>Variables</h2>\n<table>\n<tr>");
     for column in COLUMNS {
         let _ = write!(out, "<th>{column}</th>");

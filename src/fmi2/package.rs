@@ -1,7 +1,7 @@
-//! Writes a `.fmu` archive: `modelDescription.xml` at the root, the shared
-//! library as `binaries/linux64/<modelIdentifier>.so`, and
-//! `documentation/index.html`. Zip entry names use forward slashes and no
-//! leading `./`.
+//! Writes a `.fmu` archive: `modelDescription.xml` at the root, one shared
+//! library per platform as `binaries/<platform>/<modelIdentifier>.<so|dll>`,
+//! and `documentation/index.html` (which lists the platforms). Zip entry
+//! names use forward slashes and no leading `./`.
 
 use super::docs::index_html;
 use super::model::ModelSpec;
@@ -10,20 +10,149 @@ use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-/// The platform folder of the binary inside the FMU.
-pub const PLATFORM: &str = "linux64";
+/// One platform's shared library, to go into `binaries/<platform>/`.
+pub struct Binary<'a> {
+    /// The platform folder: FMI 2.0's `linux64`, `win64`, or an FMI 3.0
+    /// platform tuple such as `aarch64-linux`.
+    pub platform: &'a str,
+    pub library: &'a [u8],
+}
 
-pub fn write_fmu(spec: &ModelSpec, library: &[u8], destination: &Path) -> std::io::Result<()> {
+/// The file extension of a shared library in a platform folder: the
+/// platform's own (FMI 2.0 section 2.3 / FMI 3.0 section 2.5.1.4).
+pub fn library_extension(platform: &str) -> &'static str {
+    if platform.starts_with("win") || platform.ends_with("-windows") {
+        "dll"
+    } else if platform.starts_with("darwin") || platform.ends_with("-darwin") {
+        "dylib"
+    } else {
+        "so"
+    }
+}
+
+/// What a shared library is, read from its header: "ELF x86-64", "PE
+/// x86-64", "ELF aarch64", ... (None if it is neither ELF nor PE).
+pub fn binary_kind(library: &[u8]) -> Option<&'static str> {
+    let u16_at = |at: usize| library.get(at..at + 2).map(|b| u16::from_le_bytes([b[0], b[1]]));
+    let u32_at = |at: usize| library.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    let architecture = |machine: u16| match machine {
+        0x3e | 0x8664 => "x86-64",
+        0xb7 | 0xaa64 => "aarch64",
+        0x03 | 0x14c => "x86",
+        _ => "unknown architecture",
+    };
+    if library.starts_with(b"\x7fELF") {
+        // e_machine (ELF header, little-endian: EI_DATA = 1 on every platform shipped)
+        Some(match architecture(u16_at(18)?) {
+            "x86-64" => "ELF x86-64",
+            "aarch64" => "ELF aarch64",
+            "x86" => "ELF x86",
+            _ => "ELF of an unknown architecture",
+        })
+    } else if library.starts_with(b"MZ") {
+        // The PE header's offset is at 0x3c; its Machine field follows "PE\0\0".
+        let pe = u32_at(0x3c)? as usize;
+        if library.get(pe..pe + 4)? != b"PE\0\0" {
+            return None;
+        }
+        Some(match architecture(u16_at(pe + 4)?) {
+            "x86-64" => "PE x86-64",
+            "aarch64" => "PE aarch64",
+            "x86" => "PE x86",
+            _ => "PE of an unknown architecture",
+        })
+    } else {
+        None
+    }
+}
+
+/// The kind of binary each known platform folder must hold: a guard against
+/// packaging a library into the wrong folder. Unknown folders are not checked.
+fn expected_kinds(platform: &str) -> Option<&'static [&'static str]> {
+    match platform {
+        // FMI 2.0 has no aarch64 folder; hosts on aarch64 Linux (fmpy,
+        // OpenModelica) look in linux64, so an aarch64 ELF may go there too.
+        "linux64" => Some(&["ELF x86-64", "ELF aarch64"]),
+        "win64" | "x86_64-windows" => Some(&["PE x86-64"]),
+        "x86_64-linux" => Some(&["ELF x86-64"]),
+        "aarch64-linux" => Some(&["ELF aarch64"]),
+        _ => None,
+    }
+}
+
+pub fn write_fmu(spec: &ModelSpec, binaries: &[Binary], destination: &Path) -> std::io::Result<()> {
+    let mut described = Vec::new();
+    for binary in binaries {
+        let kind = binary_kind(binary.library).unwrap_or("not a shared library");
+        if let Some(expected) = expected_kinds(binary.platform)
+            && !expected.contains(&kind)
+        {
+            return Err(std::io::Error::other(format!(
+                "binaries/{}/ must hold one of {expected:?}, not {kind}",
+                binary.platform
+            )));
+        }
+        described.push((binary.platform, kind));
+    }
     let mut zip = zip::ZipWriter::new(std::fs::File::create(destination)?);
     let text = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let binary = text.unix_permissions(0o755);
+    let executable = text.unix_permissions(0o755);
     let mut add = |name: &str, content: &[u8], options: SimpleFileOptions| -> std::io::Result<()> {
         zip.start_file(name, options).map_err(std::io::Error::other)?;
         zip.write_all(content)
     };
     add("modelDescription.xml", model_description(spec).as_bytes(), text)?;
-    add(&format!("binaries/{PLATFORM}/{}.so", spec.name), library, binary)?;
-    add("documentation/index.html", index_html(spec).as_bytes(), text)?;
+    for binary in binaries {
+        let name = format!("binaries/{}/{}.{}", binary.platform, spec.name, library_extension(binary.platform));
+        add(&name, binary.library, executable)?;
+    }
+    add("documentation/index.html", index_html(spec, &described).as_bytes(), text)?;
     zip.finish().map_err(std::io::Error::other)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extensions_follow_the_platform() {
+        assert_eq!(library_extension("linux64"), "so");
+        assert_eq!(library_extension("aarch64-linux"), "so");
+        assert_eq!(library_extension("win64"), "dll");
+        assert_eq!(library_extension("x86_64-windows"), "dll");
+        assert_eq!(library_extension("darwin64"), "dylib");
+    }
+
+    #[test]
+    fn kinds_are_read_from_the_headers() {
+        let mut elf = vec![0u8; 64];
+        elf[..4].copy_from_slice(b"\x7fELF");
+        elf[18] = 0xb7;
+        assert_eq!(binary_kind(&elf), Some("ELF aarch64"));
+        elf[18] = 0x3e;
+        assert_eq!(binary_kind(&elf), Some("ELF x86-64"));
+        let mut pe = vec![0u8; 0x90];
+        pe[..2].copy_from_slice(b"MZ");
+        pe[0x3c] = 0x80;
+        pe[0x80..0x84].copy_from_slice(b"PE\0\0");
+        pe[0x84..0x86].copy_from_slice(&0x8664u16.to_le_bytes());
+        assert_eq!(binary_kind(&pe), Some("PE x86-64"));
+        assert_eq!(binary_kind(b"MZ"), None);
+        assert_eq!(binary_kind(b"not a library"), None);
+    }
+
+    #[test]
+    fn a_library_in_the_wrong_folder_is_refused() {
+        let mut pe = vec![0u8; 0x90];
+        pe[..2].copy_from_slice(b"MZ");
+        pe[0x3c] = 0x80;
+        pe[0x80..0x84].copy_from_slice(b"PE\0\0");
+        pe[0x84..0x86].copy_from_slice(&0x8664u16.to_le_bytes());
+        let spec = crate::registry()[0];
+        let destination = std::env::temp_dir().join(format!("wrong-folder-{}.fmu", std::process::id()));
+        let error = write_fmu(spec, &[Binary { platform: "linux64", library: &pe }], &destination).unwrap_err();
+        assert!(error.to_string().contains("not PE x86-64"), "{error}");
+        assert!(!destination.exists(), "nothing is written when a binary is refused");
+    }
 }

@@ -1,0 +1,387 @@
+"""Every platform's binary, run for real: the win64 DLL under Wine, the
+aarch64 Linux library under qemu-user, the linux64 library natively, each
+loaded from the real .fmu by the same C host (platform_host.c) built by that
+platform's C compiler. The closed loop of the paper's two cases with both
+controllers must agree with the linux64 run bit for bit; the misuse probes
+must answer alike; an FMU state serialized on one platform must restore on
+any other. The linux64 library must need no glibc newer than 2.17.
+
+Needs what scripts/system-packages.txt installs (mingw-w64, wine64,
+gcc-aarch64-linux-gnu, qemu-user-static) and the FMUs of
+`scripts/build-fmus --all-platforms` (scripts/test builds them)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import struct
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import DIST, FMI_C_HEADERS, ExtractedFMU, extracted
+from study.cases import CASES, CONTROLLERS, scenario
+from study.closed_loop import CONTROLLER_OUTPUTS, REFERENCE, STATE, run
+
+HERE = Path(__file__).resolve().parent
+HOST_SOURCE = HERE / "platform_host.c"
+SHIM_SOURCE = HERE / "wine_bcryptprimitives.c"
+ALL_PLATFORMS_HINT = "run scripts/build-fmus --all-platforms (scripts/test does)"
+OLDEST_GLIBC = (2, 17)
+STOP_TIME = 10.0  # s: the closed loop of every case runs this long at the cases' 1 ms step
+# The plant's initial state: the variables that set it (one place to change).
+INITIAL_STATE_VARIABLES = STATE
+LOOP_CONTROLLERS = ("smc", "synergetic_paper")
+
+
+# ---------------------------------------------------------------------------
+# The platforms: where the binary is in the FMU, how the host is built and run
+
+
+@dataclass(frozen=True)
+class Platform:
+    folder: str  # binaries/<folder>/ in the FMU
+    extension: str
+    compiler: str
+    compile_flags: tuple[str, ...]
+    runner: tuple[str, ...]  # prefix of the host's command line
+
+    def library(self, fmu: ExtractedFMU) -> Path:
+        path = fmu.directory / "binaries" / self.folder / f"{fmu.model_identifier}.{self.extension}"
+        if not path.is_file():
+            pytest.fail(f"{fmu.path.name} has no {path.relative_to(fmu.directory)}: {ALL_PLATFORMS_HINT}", pytrace=False)
+        return path
+
+    def host_path(self, path: Path) -> str:
+        """`path` as the host sees it: Wine maps the Unix root to drive Z:."""
+        return "Z:" + str(path).replace("/", "\\") if self.folder == "win64" else str(path)
+
+
+WINE = "/usr/lib/wine/wine64"  # Debian's wine64 package (the `wine` wrapper is optional)
+PLATFORMS = {
+    "linux64": Platform("linux64", "so", "cc", ("-ldl",), ()),
+    # Static: the host needs no mingw runtime DLL beside it.
+    "win64": Platform("win64", "dll", "x86_64-w64-mingw32-gcc", ("-static",), (WINE,)),
+    "aarch64-linux": Platform(
+        "aarch64-linux", "so", "aarch64-linux-gnu-gcc", ("-ldl",),
+        ("qemu-aarch64-static", "-L", "/usr/aarch64-linux-gnu"),
+    ),
+}
+CROSS = ("win64", "aarch64-linux")
+
+
+def wine_environment(prefix: Path) -> dict[str, str]:
+    env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    # No Mono or Gecko install prompts (nothing may be downloaded); the shim
+    # beside the host takes bcryptprimitives.dll.
+    env["WINEDLLOVERRIDES"] = "mscoree=;mshtml=;bcryptprimitives=n"
+    env.pop("DISPLAY", None)
+    return env
+
+
+@pytest.fixture(scope="session")
+def hosts(tmp_path_factory) -> dict[str, "Host"]:
+    """The C host built for each platform (and Wine's prefix made once)."""
+    root = tmp_path_factory.mktemp("platform-hosts")
+    built = {}
+    for name, platform in PLATFORMS.items():
+        compiler = shutil.which(platform.compiler)
+        if compiler is None:
+            pytest.fail(f"no {platform.compiler} on PATH: scripts/install-system-packages installs it", pytrace=False)
+        folder = root / name
+        folder.mkdir()
+        exe = folder / ("platform_host.exe" if name == "win64" else "platform_host")
+        subprocess.run([compiler, "-std=c11", "-O2", "-Wall", "-Werror", f"-I{FMI_C_HEADERS}", str(HOST_SOURCE),
+                        "-o", str(exe), *platform.compile_flags], check=True)
+        env = None
+        if name == "win64":
+            subprocess.run([compiler, "-shared", "-O2", "-Wall", "-Werror", str(SHIM_SOURCE),
+                            "-o", str(folder / "bcryptprimitives.dll"), "-ladvapi32"], check=True)
+            # A Wine prefix of its own, outside the user's ~/.wine; made on first use.
+            env = wine_environment(root / "wine-prefix")
+        built[name] = Host(platform, exe, env)
+    return built
+
+
+@dataclass
+class Host:
+    platform: Platform
+    exe: Path
+    env: dict | None
+
+    def run(self, command: str, spec: "Spec", tmp_path: Path) -> list[str]:
+        spec_path = tmp_path / f"spec-{command}-{self.platform.folder}.txt"
+        spec_path.write_text(spec.text(self.platform))
+        args = [*self.platform.runner, str(self.exe), command, self.platform.host_path(spec_path)]
+        done = subprocess.run(args, capture_output=True, text=True, env=self.env, timeout=600)
+        assert done.returncode == 0, (
+            f"{self.platform.folder} host {command} exited {done.returncode}:\n{done.stderr[-3000:]}"
+        )
+        return done.stdout.splitlines()
+
+
+# ---------------------------------------------------------------------------
+# What the host is told: libraries, GUIDs, value references from the
+# modelDescription.xml, values as the hex of their IEEE 754 bits
+
+
+def hex_bits(x: float) -> str:
+    return f"{struct.unpack('<Q', struct.pack('<d', float(x)))[0]:016x}"
+
+
+def from_hex_bits(word: str) -> float:
+    return struct.unpack("<d", struct.pack("<Q", int(word, 16)))[0]
+
+
+class Spec:
+    def __init__(self):
+        self.fmus: dict[str, ExtractedFMU] = {}
+        self.lines: list[str] = []
+
+    def fmu(self, role: str, model: str) -> ExtractedFMU:
+        self.fmus[role] = extracted(model)
+        return self.fmus[role]
+
+    def add(self, *words) -> None:
+        self.lines.append(" ".join(str(w) for w in words))
+
+    def vrs(self, key: str, fmu: ExtractedFMU, names) -> None:
+        self.add(key, len(names), *(fmu.value_references[n] for n in names))
+
+    def set(self, role: str, values: dict) -> None:
+        fmu = self.fmus[role]
+        for name, value in values.items():
+            kind = fmu.variable(name).type
+            word = hex_bits(value) if kind == "Real" else int(value)
+            self.add("set", role, kind.lower(), fmu.value_references[name], word)
+
+    def initial_state(self, x0) -> None:
+        """The plant's initial state, set through INITIAL_STATE_VARIABLES."""
+        plant = self.fmus["plant"]
+        for name, value in zip(INITIAL_STATE_VARIABLES, x0, strict=True):
+            self.add("initial", plant.value_references[name], hex_bits(value))
+
+    def text(self, platform: Platform) -> str:
+        head = []
+        for role, fmu in self.fmus.items():
+            head.append(f"library {role} {platform.host_path(platform.library(fmu))}")
+            head.append(f"guid {role} {fmu.guid}")
+        return "\n".join(head + self.lines) + "\n"
+
+
+def loop_spec(case_name: str, controller_key: str) -> tuple[Spec, list[str]]:
+    """The closed loop of a paper's case, 10 s at the case's step; returns
+    the spec and the names of the columns the host prints."""
+    the_scenario = scenario(CASES[case_name], CONTROLLERS[controller_key])
+    controller = CONTROLLERS[controller_key].fmu
+    outputs = CONTROLLER_OUTPUTS[controller]
+    spec = Spec()
+    reference, ctrl, plant = spec.fmu("reference", "Reference"), spec.fmu("controller", controller), spec.fmu(
+        "plant", "FlexibleJoint")
+    spec.set("reference", the_scenario.reference)
+    spec.set("controller", the_scenario.controller_parameters)
+    spec.initial_state(the_scenario.x0)
+    spec.vrs("plant_outputs", plant, STATE)
+    spec.vrs("reference_outputs", reference, REFERENCE)
+    spec.vrs("controller_inputs", ctrl, STATE + REFERENCE)
+    spec.vrs("controller_outputs", ctrl, outputs)
+    spec.add("plant_input", plant.value_references["tau"])
+    spec.add("steps", int(round(STOP_TIME / the_scenario.step)))
+    spec.add("step_size", hex_bits(the_scenario.step))
+    return spec, ["time", *STATE, *REFERENCE, *outputs]
+
+
+def rows(lines: list[str], tag: str) -> np.ndarray:
+    return np.array([[from_hex_bits(w) for w in line.split()[1:]] for line in lines if line.startswith(tag + " ")])
+
+
+# ---------------------------------------------------------------------------
+# The closed loop on every platform
+
+_LOOP_RUNS: dict[tuple[str, str, str], np.ndarray] = {}
+
+
+def loop_run(hosts, platform: str, case: str, controller: str, tmp_path: Path) -> np.ndarray:
+    key = (platform, case, controller)
+    if key not in _LOOP_RUNS:
+        spec, _ = loop_spec(case, controller)
+        _LOOP_RUNS[key] = rows(hosts[platform].run("loop", spec, tmp_path), "row")
+    return _LOOP_RUNS[key]
+
+
+LOOPS = [(case, controller) for case in sorted(CASES) for controller in LOOP_CONTROLLERS]
+
+
+@pytest.mark.parametrize("case, controller", LOOPS, ids=[f"{c}-{k}" for c, k in LOOPS])
+def test_the_c_host_on_linux64_reproduces_the_fmpy_master(hosts, tmp_path, case, controller):
+    # The C host is a faithful master: natively it gives what study.closed_loop
+    # (fmpy) gives, bit for bit, so the cross-platform comparisons below
+    # compare the FMU binaries, not two different masters.
+    c_host = loop_run(hosts, "linux64", case, controller, tmp_path)
+    the_scenario = scenario(CASES[case], CONTROLLERS[controller])
+    the_scenario.stop_time = STOP_TIME
+    fmpy_run = run(the_scenario)
+    _, columns = loop_spec(case, controller)
+    expected = np.column_stack([fmpy_run[name] for name in columns])
+    assert c_host.shape == (int(round(STOP_TIME / the_scenario.step)) + 1, len(columns))
+    assert np.array_equal(c_host, expected), f"largest difference {np.max(np.abs(c_host - expected)):.3e}"
+
+
+@pytest.mark.parametrize("platform", CROSS)
+@pytest.mark.parametrize("case, controller", LOOPS, ids=[f"{c}-{k}" for c, k in LOOPS])
+def test_closed_loop_agrees_with_linux64_bit_for_bit(hosts, tmp_path, figures, platform, case, controller):
+    native = loop_run(hosts, "linux64", case, controller, tmp_path)
+    other = loop_run(hosts, platform, case, controller, tmp_path)
+    assert other.shape == native.shape
+    figures.record(f"{platform} {case} {controller}: max |q1 - linux64 q1|",
+                   np.max(np.abs(other[:, 1] - native[:, 1])), unit="rad")
+    # Bit for bit: the library does its own arithmetic (sin, cos and sqrt
+    # from Rust's core/libm-free code paths are the only libm calls; see
+    # README "Platforms"), so no platform's libm may change a bit.
+    differing = np.argwhere(other.view(np.uint64) != native.view(np.uint64))
+    assert differing.size == 0, (
+        f"{platform} differs from linux64 in {len(differing)} values, first at row {differing[0][0]} "
+        f"column {differing[0][1]}; largest difference {np.max(np.abs(other - native)):.3e}"
+    )
+
+
+# ---------------------------------------------------------------------------
+# Misuse probes: NULL callbacks, no logger, wrong GUID, NaN input, NULL array
+
+
+def probe_spec() -> Spec:
+    spec = Spec()
+    plant = spec.fmu("plant", "FlexibleJoint")
+    spec.add("nan_input", plant.value_references["tau"])
+    spec.add("step_size", hex_bits(1e-3))
+    return spec
+
+
+def probes(hosts, platform: str, tmp_path: Path) -> dict[str, tuple[str, str]]:
+    result = {}
+    for line in hosts[platform].run("probes", probe_spec(), tmp_path):
+        head, _, message = line.partition(" | ")
+        _, name, outcome = head.split()
+        result[name] = (outcome, message)
+    return result
+
+
+def test_misuse_probes_on_linux64(hosts, tmp_path):
+    answered = probes(hosts, "linux64", tmp_path)
+    assert answered["null-callbacks"][0] == "NULL"
+    assert answered["null-logger"][0] == "NULL"
+    assert answered["wrong-guid"][0] == "NULL"
+    assert "GUID" in answered["wrong-guid"][1], answered["wrong-guid"]
+    assert answered["nan-input"][0] == "fmi2Error"
+    assert "tau" in answered["nan-input"][1] and "NaN" in answered["nan-input"][1], answered["nan-input"]
+    assert answered["nan-input-kept-value"][0] == "unchanged"
+    assert answered["null-value-array"][0] == "fmi2Error"
+    assert answered["step-after-refusals"][0] == "fmi2OK"
+
+
+@pytest.mark.parametrize("platform", CROSS)
+def test_misuse_probes_answer_as_on_linux64(hosts, tmp_path, platform):
+    # Same outcomes and the same messages, word for word.
+    assert probes(hosts, platform, tmp_path) == probes(hosts, "linux64", tmp_path)
+
+
+# ---------------------------------------------------------------------------
+# FMU state: serialized on one platform, restored on another
+
+STATE_STEPS = 2000  # save at t = 2 s, compare at 4 s
+
+
+def state_spec(serialized: bytes | None = None) -> Spec:
+    spec = Spec()
+    plant = spec.fmu("plant", "FlexibleJoint")
+    spec.set("plant", {"tau": 1.5, "tau_ext": -0.25})
+    spec.initial_state((0.3, 0.5, 0.3, 0.5))
+    spec.vrs("plant_outputs", plant, STATE)
+    spec.add("steps", STATE_STEPS)
+    spec.add("step_size", hex_bits(1e-3))
+    if serialized is not None:
+        spec.add("state", serialized.hex())
+    return spec
+
+
+_SAVED: dict[str, tuple[bytes, np.ndarray]] = {}
+
+
+def saved(hosts, platform: str, tmp_path: Path) -> tuple[bytes, np.ndarray]:
+    """The serialized state at 2 s on `platform`, and its outputs at 4 s."""
+    if platform not in _SAVED:
+        lines = hosts[platform].run("save", state_spec(), tmp_path)
+        (state_line,) = [line for line in lines if line.startswith("state ")]
+        _SAVED[platform] = (bytes.fromhex(state_line.split()[1]), rows(lines, "outputs")[0])
+    return _SAVED[platform]
+
+
+@pytest.mark.parametrize("platform", CROSS)
+def test_serialized_state_is_the_same_bytes_on_every_platform(hosts, tmp_path, platform):
+    # The format is platform-independent: the same state serializes to the
+    # same bytes on little-endian x86-64 Linux, Windows and aarch64.
+    native, _ = saved(hosts, "linux64", tmp_path)
+    other, _ = saved(hosts, platform, tmp_path)
+    assert len(native) > 0
+    assert other == native
+
+
+PAIRS = [(a, b) for a in PLATFORMS for b in PLATFORMS if a != b]
+
+
+@pytest.mark.parametrize("saved_on, restored_on", PAIRS, ids=[f"{a}-to-{b}" for a, b in PAIRS])
+def test_state_serialized_on_one_platform_restores_on_another(hosts, tmp_path, saved_on, restored_on):
+    serialized, continued_there = saved(hosts, saved_on, tmp_path)
+    lines = hosts[restored_on].run("restore", state_spec(serialized), tmp_path)
+    continued_here = rows(lines, "outputs")[0]
+    # Restored elsewhere, the run goes on exactly as it did where it was saved.
+    assert np.array_equal(continued_here.view(np.uint64), continued_there.view(np.uint64)), (
+        continued_here, continued_there)
+
+
+# ---------------------------------------------------------------------------
+# linux64: the oldest glibc it needs
+
+
+def glibc_versions_needed(library: Path) -> set[tuple[int, ...]]:
+    """The GLIBC_x.y symbol versions a shared library needs (objdump -T)."""
+    table = subprocess.run(["objdump", "-T", str(library)], capture_output=True, text=True, check=True).stdout
+    return {tuple(int(p) for p in v.split(".")) for v in re.findall(r"\bGLIBC_([0-9.]+)\b", table)}
+
+
+def test_linux64_needs_at_most_glibc_2_17(figures):
+    needed = set()
+    for fmu in sorted(DIST.glob("*.fmu")):
+        needed |= glibc_versions_needed(PLATFORMS["linux64"].library(extracted(fmu)))
+    assert needed, "objdump found no GLIBC symbol version at all"
+    newest = max(needed)
+    figures.record("linux64: newest GLIBC symbol version needed", float(".".join(map(str, newest[:2]))))
+    assert newest <= OLDEST_GLIBC, f"needs GLIBC {'.'.join(map(str, newest))}, more than 2.17"
+
+
+def test_glibc_check_sees_a_newer_glibc(repo_root):
+    # Negative control: the native build of this machine (Debian 12, glibc
+    # 2.36) needs symbols newer than 2.17, and the check must see them.
+    native = repo_root / "target" / "release" / "libflexjoint_fmu.so"
+    if not native.is_file():
+        pytest.fail(f"{native} does not exist: scripts/build-fmus builds it", pytrace=False)
+    assert max(glibc_versions_needed(native)) > OLDEST_GLIBC
+
+
+# ---------------------------------------------------------------------------
+# dist/aarch64/: the same FMUs with the aarch64 library in linux64/
+
+
+def test_aarch64_set_holds_the_aarch64_library_in_linux64():
+    fmus = sorted((DIST / "aarch64").glob("*.fmu"))
+    assert fmus, f"no dist/aarch64/*.fmu: {ALL_PLATFORMS_HINT}"
+    for path in fmus:
+        in_set = extracted(path)
+        main = extracted(DIST / path.name)
+        assert in_set.guid == main.guid
+        linux64 = in_set.directory / "binaries" / "linux64" / f"{in_set.model_identifier}.so"
+        assert linux64.read_bytes() == PLATFORMS["aarch64-linux"].library(main).read_bytes(), path
