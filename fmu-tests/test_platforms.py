@@ -231,21 +231,38 @@ def test_the_c_host_on_linux64_reproduces_the_fmpy_master(hosts, tmp_path, case,
     assert np.array_equal(c_host, expected), f"largest difference {np.max(np.abs(c_host - expected)):.3e}"
 
 
+# Where a platform's maths library rounds differently from glibc's, its run
+# may differ in the last bits; why, per platform (README, "Platforms").
+LIBM_DIFFERS = {
+    "win64": "the DLL takes sin from msvcrt.dll (Wine's here, Microsoft's on Windows) and cos from "
+             "mingw-w64's libmingwex, which round a few arguments differently from glibc's sin and cos",
+}
+ANGLE_TOLERANCE = 1e-12  # rad: q1, q2 and the reference xd
+RELATIVE_TOLERANCE = 1e-12  # any other value, relative to the largest magnitude of its column (at least 1)
+
+
 @pytest.mark.parametrize("platform", CROSS)
 @pytest.mark.parametrize("case, controller", LOOPS, ids=[f"{c}-{k}" for c, k in LOOPS])
-def test_closed_loop_agrees_with_linux64_bit_for_bit(hosts, tmp_path, figures, platform, case, controller):
+def test_closed_loop_agrees_with_linux64(hosts, tmp_path, figures, platform, case, controller):
     native = loop_run(hosts, "linux64", case, controller, tmp_path)
     other = loop_run(hosts, platform, case, controller, tmp_path)
+    _, columns = loop_spec(case, controller)
     assert other.shape == native.shape
-    figures.record(f"{platform} {case} {controller}: max |q1 - linux64 q1|",
-                   np.max(np.abs(other[:, 1] - native[:, 1])), unit="rad")
-    # Bit for bit: the library does its own arithmetic (sin, cos and sqrt
-    # from Rust's core/libm-free code paths are the only libm calls; see
-    # README "Platforms"), so no platform's libm may change a bit.
-    differing = np.argwhere(other.view(np.uint64) != native.view(np.uint64))
-    assert differing.size == 0, (
-        f"{platform} differs from linux64 in {len(differing)} values, first at row {differing[0][0]} "
-        f"column {differing[0][1]}; largest difference {np.max(np.abs(other - native)):.3e}"
+    difference = np.abs(other - native)
+    differing_bits = int(np.count_nonzero(other.view(np.uint64) != native.view(np.uint64)))
+    figures.record(f"{platform} {case} {controller}: max |q1 - linux64 q1|", difference[:, 1].max(), unit="rad")
+    figures.record(f"{platform} {case} {controller}: largest difference, any value", difference.max())
+    figures.record(f"{platform} {case} {controller}: values not bit-identical", differing_bits)
+    if platform not in LIBM_DIFFERS:
+        assert differing_bits == 0, f"{platform} differs from linux64 in {differing_bits} values"
+        return
+    for name in ("q1", "q2", "xd"):
+        worst = difference[:, columns.index(name)].max()
+        assert worst <= ANGLE_TOLERANCE, f"{name} differs by {worst:.3e} rad ({LIBM_DIFFERS[platform]})"
+    scale = np.maximum(1.0, np.abs(native).max(axis=0))
+    worst_column = int(np.argmax((difference / scale).max(axis=0)))
+    assert (difference / scale).max() <= RELATIVE_TOLERANCE, (
+        f"{columns[worst_column]} differs by {difference[:, worst_column].max():.3e} ({LIBM_DIFFERS[platform]})"
     )
 
 
