@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy.validation import validate_fmu
 
 from conftest import DIST, FMI_C_HEADERS, ExtractedFMU, extracted
 from study.cases import CASES, CONTROLLERS, scenario
@@ -234,8 +235,8 @@ def test_the_c_host_on_linux64_reproduces_the_fmpy_master(hosts, tmp_path, case,
 # Where a platform's maths library rounds differently from glibc's, its run
 # may differ in the last bits; why, per platform (README, "Platforms").
 LIBM_DIFFERS = {
-    "win64": "the DLL takes sin from msvcrt.dll (Wine's here, Microsoft's on Windows) and cos from "
-             "mingw-w64's libmingwex, which round a few arguments differently from glibc's sin and cos",
+    "win64": "the DLL's sin and sincos come from mingw-w64's runtime (libmingwex, partly forwarded to "
+             "msvcrt.dll), which rounds a few arguments differently from glibc's",
 }
 ANGLE_TOLERANCE = 1e-12  # rad: q1, q2 and the reference xd
 RELATIVE_TOLERANCE = 1e-12  # any other value, relative to the largest magnitude of its column (at least 1)
@@ -395,8 +396,9 @@ def test_glibc_check_sees_a_newer_glibc(repo_root):
 
 def test_aarch64_set_holds_the_aarch64_library_in_linux64():
     fmus = sorted((DIST / "aarch64").glob("*.fmu"))
-    assert fmus, f"no dist/aarch64/*.fmu: {ALL_PLATFORMS_HINT}"
+    assert [p.name for p in fmus] == [p.name for p in sorted(DIST.glob("*.fmu"))], ALL_PLATFORMS_HINT
     for path in fmus:
+        assert validate_fmu(str(path)) == [], path.name
         in_set = extracted(path)
         main = extracted(DIST / path.name)
         assert in_set.guid == main.guid
