@@ -31,6 +31,9 @@ from study.closed_loop import CONTROLLER_OUTPUTS, REFERENCE, STATE, run
 HERE = Path(__file__).resolve().parent
 HOST_SOURCE = HERE / "platform_host.c"
 SHIM_SOURCE = HERE / "wine_bcryptprimitives.c"
+# The cache folder of the scripts (scripts/build-platform-binaries), outside the work tree.
+_CACHE_HOME = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.environ.get("HOME", "/tmp"), ".cache")
+CACHE = Path(os.environ.get("FLEXJOINT_CACHE_DIR") or os.path.join(_CACHE_HOME, "flexjoint-fmu"))
 ALL_PLATFORMS_HINT = "run scripts/build-fmus --all-platforms (scripts/test does)"
 OLDEST_GLIBC = (2, 17)
 STOP_TIME = 10.0  # s: the closed loop of every case runs this long at the cases' 1 ms step
@@ -102,8 +105,9 @@ def hosts(tmp_path_factory) -> dict[str, "Host"]:
         if name == "win64":
             subprocess.run([compiler, "-shared", "-O2", "-Wall", "-Werror", str(SHIM_SOURCE),
                             "-o", str(folder / "bcryptprimitives.dll"), "-ladvapi32"], check=True)
-            # A Wine prefix of its own, outside the user's ~/.wine; made on first use.
-            env = wine_environment(root / "wine-prefix")
+            # A Wine prefix of its own, not the user's ~/.wine: made on first use
+            # (about 10 s and 700 MB), then kept in the cache for later runs.
+            env = wine_environment(CACHE / "wine-prefix")
         built[name] = Host(platform, exe, env)
     return built
 
@@ -371,13 +375,14 @@ def glibc_versions_needed(library: Path) -> set[tuple[int, ...]]:
     return {tuple(int(p) for p in v.split(".")) for v in re.findall(r"\bGLIBC_([0-9.]+)\b", table)}
 
 
-def test_linux64_needs_at_most_glibc_2_17(figures):
+@pytest.mark.parametrize("platform", ["linux64", "aarch64-linux"])
+def test_linux_libraries_need_at_most_glibc_2_17(figures, platform):
     needed = set()
     for fmu in sorted(DIST.glob("*.fmu")):
-        needed |= glibc_versions_needed(PLATFORMS["linux64"].library(extracted(fmu)))
+        needed |= glibc_versions_needed(PLATFORMS[platform].library(extracted(fmu)))
     assert needed, "objdump found no GLIBC symbol version at all"
     newest = max(needed)
-    figures.record("linux64: newest GLIBC symbol version needed", float(".".join(map(str, newest[:2]))))
+    figures.record(f"{platform}: newest GLIBC symbol version needed", float(".".join(map(str, newest[:2]))))
     assert newest <= OLDEST_GLIBC, f"needs GLIBC {'.'.join(map(str, newest))}, more than 2.17"
 
 
