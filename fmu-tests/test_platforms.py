@@ -93,9 +93,10 @@ def hosts(tmp_path_factory) -> dict[str, "Host"]:
     root = tmp_path_factory.mktemp("platform-hosts")
     built = {}
     for name, platform in PLATFORMS.items():
+        missing = [tool for tool in (platform.compiler, *platform.runner[:1]) if shutil.which(tool) is None]
+        if missing:
+            pytest.fail(f"no {', '.join(missing)}: scripts/install-system-packages installs it", pytrace=False)
         compiler = shutil.which(platform.compiler)
-        if compiler is None:
-            pytest.fail(f"no {platform.compiler} on PATH: scripts/install-system-packages installs it", pytrace=False)
         folder = root / name
         folder.mkdir()
         exe = folder / ("platform_host.exe" if name == "win64" else "platform_host")
