@@ -38,8 +38,7 @@ fn run() -> Result<(), String> {
     if libraries.is_empty() {
         return Err(format!("no library given; {USAGE}"));
     }
-    let binaries: Vec<Binary> =
-        libraries.iter().map(|(platform, library)| Binary { platform, library }).collect();
+    let binaries: Vec<Binary> = libraries.iter().map(|(platform, library)| Binary { platform, library }).collect();
     let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
     let write = |path: PathBuf, content: String| -> Result<(), String> {
         std::fs::create_dir_all(path.parent().unwrap()).map_err(|e| e.to_string())?;
@@ -52,8 +51,7 @@ fn run() -> Result<(), String> {
     for spec in flexjoint_fmu::registry() {
         spec.check_declaration()?;
         let destination = out.join(format!("{}.fmu", spec.name));
-        package::write_fmu(spec, &binaries, &destination)
-            .map_err(|e| format!("{}: {e}", destination.display()))?;
+        package::write_fmu(spec, &binaries, &destination).map_err(|e| format!("{}: {e}", destination.display()))?;
         println!("wrote {}", destination.display());
         if refresh {
             write(repository.join(format!("modelDescription/{}.xml", spec.name)), xml::model_description(spec))?;
