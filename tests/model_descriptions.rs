@@ -121,11 +121,16 @@ fn packaging_is_a_function_of_the_inputs_only() {
     let folder = std::env::temp_dir().join(format!("flexjoint-fmu-reproducible-{}", std::process::id()));
     std::fs::create_dir_all(&folder).unwrap();
     let spec = flexjoint_fmu::registry()[0];
-    let library = b"not a real library: only the archive's bytes are compared".as_slice();
+    // Not a real library (only the archive's bytes are compared), but with
+    // an x86-64 ELF header, which the packager checks for binaries/linux64/.
+    let mut library = vec![0u8; 64];
+    library[..4].copy_from_slice(b"\x7fELF");
+    library[18] = 0x3e;
+    let binaries = [package::Binary { platform: "linux64", library: &library }];
     let time = GenerationTime::from_unix_seconds(1_798_000_000);
     let write = |name: &str, time: &GenerationTime| {
         let path = folder.join(name);
-        package::write_fmu(spec, library, &path, time).unwrap();
+        package::write_fmu(spec, &binaries, &path, time).unwrap();
         std::fs::read(&path).unwrap()
     };
     let first = write("first.fmu", &time);
