@@ -4,6 +4,7 @@
 #[path = "dahlquist.rs"]
 mod dahlquist;
 
+use fmi_exporter::package::Binary;
 use fmi_exporter::provenance::GenerationTime;
 use std::path::PathBuf;
 
@@ -18,7 +19,8 @@ fn main() -> Result<(), String> {
     let destination = PathBuf::from(out).join("Dahlquist.fmu");
     // A fixed time: the example's archive is reproducible too.
     let generated = GenerationTime::from_unix_seconds(1_798_000_000);
-    fmi_exporter::package::write_fmu(&dahlquist::SPEC, &library, &destination, &generated)
+    let binaries = [Binary { platform: "linux64", library: &library }];
+    fmi_exporter::package::write_fmu(&dahlquist::SPEC, &binaries, &destination, &generated)
         .map_err(|e| e.to_string())?;
     println!("wrote {}", destination.display());
     Ok(())
