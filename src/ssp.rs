@@ -382,6 +382,7 @@ mod tests {
         units: crate::models::units::UNITS,
         provenance: &crate::models::PROVENANCE,
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+        capabilities: fmi_exporter::Capabilities::ALL,
         documentation_html: "",
         create: || Box::new(Inert),
     };

@@ -60,6 +60,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     units: super::units::UNITS,
     provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
+    capabilities: fmi_exporter::Capabilities::ALL,
     documentation_html: include_str!("flexible_joint.html"),
     create: || Box::new(FlexibleJointModel),
 };

@@ -46,6 +46,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     units: super::units::UNITS,
     provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
+    capabilities: fmi_exporter::Capabilities::ALL,
     documentation_html: concat!(include_str!("sliding_mode_controller.html"), include_str!("sampled_controller.html")),
     create: || Box::new(SampledController::<SlidingMode>::new()),
 };

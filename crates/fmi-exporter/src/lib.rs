@@ -26,7 +26,7 @@ pub mod snapshot;
 pub mod units;
 pub mod variables;
 
-pub use model::{DefaultExperiment, Model, ModelSpec, Values, VariableId};
+pub use model::{Capabilities, DefaultExperiment, Model, ModelSpec, Values, VariableId};
 pub use provenance::Provenance;
 pub use units::{BaseUnit, DisplayUnit, Unit};
 pub use variables::{Causality, Dependencies, Initial, Type, Variability, Variable};

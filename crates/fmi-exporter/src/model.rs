@@ -131,6 +131,27 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
+/// What a model can do that the exporter cannot know by itself: the
+/// model-dependent capability flags of `modelDescription.xml`. (What the
+/// exporter itself does or does not implement, such as directional
+/// derivatives or asynchronous steps, is stated by the exporter.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capabilities {
+    /// `canHandleVariableCommunicationStepSize`: any step size, not only a
+    /// fixed one.
+    pub variable_communication_step_size: bool,
+    /// `canGetAndSetFMUstate` and `canSerializeFMUstate`: everything the
+    /// model holds is in the value store or written by `Model::save_state`.
+    /// If false, the FMU state functions are refused as not provided.
+    pub fmu_state: bool,
+}
+
+impl Capabilities {
+    /// Variable steps and FMU states: what a model that keeps its state in
+    /// the value store (or saves it) can do.
+    pub const ALL: Self = Capabilities { variable_communication_step_size: true, fmu_state: true };
+}
+
 /// Everything the exporter needs to know about one model, declared once.
 pub struct ModelSpec {
     /// Model name and modelIdentifier (the binary's file name).
@@ -144,6 +165,7 @@ pub struct ModelSpec {
     /// Who generated the FMU, its version and terms (see [`provenance!`](macro@crate::provenance)).
     pub provenance: &'static Provenance,
     pub default_experiment: DefaultExperiment,
+    pub capabilities: Capabilities,
     /// HTML fragment for `documentation/index.html`: what the model is, its
     /// equations, assumptions and limits. The variable table is generated.
     pub documentation_html: &'static str,
@@ -259,6 +281,7 @@ mod tests {
             units: &[],
             provenance: &PROVENANCE,
             default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            capabilities: crate::model::Capabilities::ALL,
             documentation_html: "",
             create: || Box::new(Inert),
         }

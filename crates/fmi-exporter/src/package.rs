@@ -185,6 +185,7 @@ mod tests {
             units: &[],
             provenance: &PROVENANCE,
             default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            capabilities: crate::model::Capabilities::ALL,
             documentation_html: "",
             create: || Box::new(Inert),
         };

@@ -573,6 +573,14 @@ fn not_provided(c: Component, function: Function, capability: &str) -> fmi2Statu
 // instance's state is refused; states the host has not freed are freed
 // with the instance.
 
+/// `Some(fmi2Error)`, logged, if the model declares no FMU states
+/// (`Capabilities::fmu_state`): the six FMU state functions are then not
+/// provided.
+fn without_fmu_states(instance: &Instance, function: Function) -> Option<fmi2Status> {
+    (!instance.spec.capabilities.fmu_state)
+        .then(|| instance.error(function, "not provided (canGetAndSetFMUstate=\"false\" in modelDescription.xml)"))
+}
+
 const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state belongs to the instance that made it; serialize it to move it to another)";
 
 /// Stores `bytes` in `*FMUstate`: into the state already there if the host
@@ -603,6 +611,9 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
+        }
         if FMUstate.is_null() {
             return null_argument(instance, function, "FMUstate");
         }
@@ -618,12 +629,17 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // The handle is looked up among the instance's own states, never read.
-    call(c, function, |instance| match instance.fmu_state(FMUstate) {
-        Some(state) => {
-            let bytes = state.bytes.clone();
-            instance.restore(function, &bytes)
+    call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
         }
-        None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+        match instance.fmu_state(FMUstate) {
+            Some(state) => {
+                let bytes = state.bytes.clone();
+                instance.restore(function, &bytes)
+            }
+            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
+        }
     })
 }
 
@@ -633,6 +649,9 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
+        }
         if FMUstate.is_null() {
             return null_argument(instance, function, "FMUstate");
         }
@@ -661,6 +680,9 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
+        }
         if size.is_null() {
             return null_argument(instance, function, "size");
         }
@@ -686,6 +708,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
+        }
         let Some(state) = instance.fmu_state(FMUstate) else {
             return instance.error(function, &format!("FMUstate {NOT_OURS}"));
         };
@@ -717,6 +742,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     call(c, function, |instance| {
+        if let Some(refused) = without_fmu_states(instance, function) {
+            return refused;
+        }
         if FMUstate.is_null() {
             return null_argument(instance, function, "FMUstate");
         }

@@ -133,15 +133,21 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
         license = escape(spec.provenance.license),
         tool = spec.provenance.generation_tool,
     );
-    // Capabilities, stated honestly: see the README's table of functions.
+    // Capabilities, stated honestly: what the exporter implements (see the
+    // README's table of functions) and what the model declares it can do.
+    let flag = |on: bool| if on { "true" } else { "false" };
+    let capabilities = spec.capabilities;
     let _ = writeln!(
         out,
         "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
-         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
+         canHandleVariableCommunicationStepSize=\"{}\" canInterpolateInputs=\"false\" \
          maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
          canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>",
-        escape(spec.name)
+         canGetAndSetFMUstate=\"{}\" canSerializeFMUstate=\"{}\" providesDirectionalDerivative=\"false\"/>",
+        escape(spec.name),
+        flag(capabilities.variable_communication_step_size),
+        flag(capabilities.fmu_state),
+        flag(capabilities.fmu_state),
     );
 
     let mut used_units: Vec<&crate::Unit> =
@@ -230,6 +236,36 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_model_declares_its_capabilities() {
+        struct Inert;
+        impl crate::Model for Inert {
+            fn do_step(&mut self, _: &mut crate::Values, _: f64, _: f64) -> Result<(), String> {
+                Ok(())
+            }
+        }
+        static PROVENANCE: crate::Provenance = crate::provenance!(tool = "test", copyright = "");
+        let mut spec = ModelSpec {
+            name: "M",
+            description: "",
+            variables: &[],
+            units: &[],
+            provenance: &PROVENANCE,
+            default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            capabilities: crate::Capabilities::ALL,
+            documentation_html: "",
+            create: || Box::new(Inert),
+        };
+        let all = model_description(&spec);
+        assert!(all.contains(" canHandleVariableCommunicationStepSize=\"true\""), "{all}");
+        assert!(all.contains(" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\""), "{all}");
+        spec.capabilities = crate::Capabilities { variable_communication_step_size: false, fmu_state: false };
+        let none = model_description(&spec);
+        assert!(none.contains(" canHandleVariableCommunicationStepSize=\"false\""), "{none}");
+        assert!(none.contains(" canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\""), "{none}");
+        assert_ne!(guid(&spec), guid(&ModelSpec { capabilities: crate::Capabilities::ALL, ..spec }));
+    }
 
     #[test]
     fn escapes_markup() {
