@@ -14,15 +14,17 @@ import numpy as np
 from scipy.linalg import expm
 
 import conftest  # noqa: F401 (puts the repository root, where `study` is, on sys.path)
+from study.cases import CASES
 from study.closed_loop import Scenario, run
 
 SYNERGETIC = "SynergeticController"
 SLIDING_MODE = "SlidingModeController"
 
-# The paper's initial state and tracking reference (Table 1, section 4).
-PAPER_X0 = (0.3, 0.5, 0.3, 0.5)
-PAPER_SINE = {"shape": 1, "amplitude": 1.0, "omega": 0.5, "phase": 0.0, "offset": 0.0}
-REGULATION = {"shape": 0, "value": 0.0}
+# The paper's initial state and references (Table 1, section 4), as the
+# closed-loop SSP files carry them (declared once, src/models/closed_loop.rs).
+PAPER_X0 = CASES["regulation"].x0
+PAPER_SINE = CASES["tracking"].reference
+REGULATION = CASES["regulation"].reference
 # Large enough that the limit is never reached: the law is "unsaturated".
 NO_LIMIT = 1e6
 

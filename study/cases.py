@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from study import hosts
-from study.closed_loop import DIST, INITIAL_STATE, Scenario
+from study.closed_loop import DIST, INITIAL_STATE, Scenario, start_value
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,8 @@ class Case:
 
 
 CONTROLLERS = {
-    "smc": Controller("SlidingModeController", {}, "SMC (Phi = 1)"),
+    # The label names the boundary layer the FMU declares by default.
+    "smc": Controller("SlidingModeController", {}, f"SMC (Phi = {start_value('SlidingModeController', 'Phi'):g})"),
     "synergetic_paper": Controller(
         "SynergeticController", {"exact_tracking": False}, "Synergetic, paper manifold"
     ),

@@ -34,8 +34,24 @@ from study.closed_loop import DIST, INITIAL_STATE, REPO, STATE
 # torque the controller computed at each communication point.
 SIGNALS = [*STATE, "tau"]
 PLANT, CONTROLLER, REFERENCE = "plant", "controller", "reference"  # component names in the SSPs
+NS_SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+
+
+def _ssp_labels() -> dict[str, str]:
+    """The label in the SSP file names (ClosedLoop_<label>_<case>.ssp) of
+    each controller FMU, read from the built SSP files themselves (declared
+    once, in src/models/closed_loop.rs)."""
+    labels = {}
+    for path in sorted(DIST.glob("ClosedLoop_*_*.ssp")):
+        with zipfile.ZipFile(path) as archive:
+            root = etree.fromstring(archive.read("SystemStructure.ssd"))
+        (component,) = [c for c in root.iter(f"{{{NS_SSD}}}Component") if c.get("name") == CONTROLLER]
+        labels[Path(component.get("source")).stem] = path.stem.split("_")[1]
+    return labels
+
+
 # File names of the SSPs (package-fmus, src/models/closed_loop.rs).
-SSP_LABELS = {"SynergeticController": "Synergetic", "SlidingModeController": "SlidingMode"}
+SSP_LABELS = _ssp_labels()
 HOST_TIMEOUT = 300  # [s] a child process that hangs is killed and reported
 
 NS = {
@@ -110,6 +126,8 @@ class SspCase:
 
 
 def ssp_path(controller: str, case: str) -> Path:
+    if controller not in SSP_LABELS:
+        raise FileNotFoundError(f"no closed-loop SSP file of {controller} in {DIST}: run scripts/build-fmus")
     path = DIST / f"ClosedLoop_{SSP_LABELS[controller]}_{case}.ssp"
     if not path.exists():
         raise FileNotFoundError(f"{path} is missing: run scripts/build-fmus")
