@@ -14,6 +14,7 @@ import math
 import struct
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -202,28 +203,37 @@ def _main(argv: list[str]) -> None:
 # Refused bytes
 
 
-def fnv1a(data: bytes) -> int:
-    h = 0xCBF29CE484222325
-    for b in data:
-        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
-    return h
+CHECKSUM_LEN = 4
 
 
 def reseal(body: bytes) -> bytes:
-    """`body` (everything but the checksum) with its FNV-1a checksum appended,
-    as crates/fmi-exporter/src/snapshot.rs documents the format."""
-    return body + struct.pack("<Q", fnv1a(body))
+    """`body` (everything but the checksum) with its CRC-32 (zlib's, IEEE)
+    appended, as crates/fmi-exporter/src/snapshot.rs documents the format."""
+    return body + struct.pack("<I", zlib.crc32(body))
+
+
+def varint(data: bytes, at: int) -> tuple[int, int]:
+    """A postcard (LEB128) unsigned varint at `at`: (value, offset after it)."""
+    value = shift = 0
+    while True:
+        byte = data[at]
+        at += 1
+        value |= (byte & 0x7F) << shift
+        if not byte & 0x80:
+            return value, at
+        shift += 7
 
 
 def fields(data: bytes) -> dict[str, slice]:
-    """Where the documented fields are: magic 8, version u16, model name and
-    GUID each u16 length + text, then the instance state byte."""
+    """Where the documented fields are: magic 8, version u16, then the
+    postcard body: model name and GUID each a varint length + text, then the
+    instance state byte."""
     at = 10
     spans = {"magic": slice(0, 8), "version": slice(8, 10)}
     for name in ("model", "guid"):
-        (n,) = struct.unpack_from("<H", data, at)
-        spans[name] = slice(at + 2, at + 2 + n)
-        at += 2 + n
+        n, at = varint(data, at)
+        spans[name] = slice(at, at + n)
+        at += n
     spans["state"] = slice(at, at + 1)
     return spans
 
@@ -231,7 +241,7 @@ def fields(data: bytes) -> dict[str, slice]:
 def with_field(data: bytes, name: str, value: bytes) -> bytes:
     span = fields(data)[name]
     assert span.stop - span.start == len(value)
-    body = data[: span.start] + value + data[span.stop : -8]
+    body = data[: span.start] + value + data[span.stop : -CHECKSUM_LEN]
     return reseal(body)
 
 
@@ -252,7 +262,7 @@ def bad_bytes(genuine: bytes, other_model: bytes) -> dict[str, tuple[bytes, str]
     return {
         "another model": (other_model, "belongs to model Reference, not to FlexibleJoint"),
         "another interface version": (with_field(genuine, "guid", other_guid), "another interface version"),
-        "another format version": (with_field(genuine, "version", struct.pack("<H", 2)), "format version 2 is not supported"),
+        "another format version": (with_field(genuine, "version", struct.pack("<H", 3)), "format version 3 is not supported"),
         "truncated by one byte": (genuine[:-1], "checksum"),
         "truncated to half": (genuine[:middle], "checksum"),
         "truncated to 12 bytes": (genuine[:12], "truncated"),
@@ -310,8 +320,8 @@ def test_the_test_patches_fields_where_the_format_says(twins):
     assert genuine[spans["magic"]] == b"FMIXSTAT"
     assert genuine[spans["model"]] == b"FlexibleJoint"
     assert genuine[spans["guid"]].decode() == victim.extracted.guid
-    assert reseal(genuine[:-8]) == genuine
-    restored = victim.fmu.deSerializeFMUstate(reseal(genuine[:-8]))
+    assert reseal(genuine[:-CHECKSUM_LEN]) == genuine
+    restored = victim.fmu.deSerializeFMUstate(reseal(genuine[:-CHECKSUM_LEN]))
     victim.fmu.freeFMUstate(restored)
 
 

@@ -12,27 +12,8 @@ use std::ptr;
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-/// FNV-1a over `body`, as snapshot.rs documents the checksum.
-fn fnv1a(body: &[u8]) -> u64 {
-    body.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
-}
-
-/// Replaces the checksum (the last 8 bytes) by that of the rest.
-fn reseal(bytes: &mut [u8]) {
-    let n = bytes.len() - 8;
-    let sum = fnv1a(&bytes[..n]);
-    bytes[n..].copy_from_slice(&sum.to_le_bytes());
-}
-
-/// Offset of the instance-state byte: magic 8, version 2, then the model
-/// name and the GUID, each a u16 length and the text.
-fn state_offset(bytes: &[u8]) -> usize {
-    let mut at = 10;
-    for _ in 0..2 {
-        at += 2 + u16::from_le_bytes([bytes[at], bytes[at + 1]]) as usize;
-    }
-    at
-}
+/// Replaces the checksum (CRC-32, the last 4 bytes) by that of the rest.
+use fmi_exporter::snapshot::reseal;
 
 fn deserialize(fmu: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
     let mut state: fmi2FMUstate = ptr::null_mut();
@@ -114,7 +95,7 @@ fn forged_bytes_with_a_correct_checksum_are_refused() {
     fmu.initialize(0.0, &[("q1_0", 0.3)]);
     assert_eq!(fmu.step(0.001), fmi2OK);
     let genuine = fmu.snapshot().unwrap();
-    let at = state_offset(&genuine);
+    let (at, values_at) = snapshot_offsets(&genuine);
     assert_eq!(genuine[at], InstanceState::StepComplete as u8, "the format is as snapshot.rs documents");
 
     let mut cases: Vec<(&str, Vec<u8>, &str)> = Vec::new();
@@ -128,7 +109,6 @@ fn forged_bytes_with_a_correct_checksum_are_refused() {
     }
     // A value outside its declared range: k (value reference of k) = -1.
     let k = fmu.vr("k") as usize;
-    let values_at = at + 1 + 8 + 8 + 1 + 4;
     let mut forged = genuine.clone();
     forged[values_at + 8 * k..values_at + 8 * k + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
     reseal(&mut forged);

@@ -587,20 +587,13 @@ fn instantiate_case(ctx: &mut Ctx, case: &str) -> Outcome {
 /// A genuine serialized state of `fmu`, and damaged or foreign variants.
 fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
     let genuine = ctx.fmu().snapshot().unwrap();
-    let body_end = genuine.len() - 8;
     let reseal = |mut bytes: Vec<u8>| {
-        let n = bytes.len() - 8;
-        let sum =
-            bytes[..n].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
-        bytes[n..].copy_from_slice(&sum.to_le_bytes());
+        fmi_exporter::snapshot::reseal(&mut bytes);
         bytes
     };
     // Field offsets as snapshot.rs documents them.
-    let name_len = u16::from_le_bytes([genuine[10], genuine[11]]) as usize;
-    let guid_at = 12 + name_len + 2;
-    let guid_len = u16::from_le_bytes([genuine[guid_at - 2], genuine[guid_at - 1]]) as usize;
-    let state_at = guid_at + guid_len;
-    let values_at = state_at + 1 + 8 + 8 + 1 + 4;
+    let (state_at, values_at) = snapshot_offsets(&genuine);
+    let guid_at = 10 + 1 + usize::from(genuine[10]) + 1; // one-byte varint lengths (short texts)
     let with_value = |name: &str, value: f64| {
         let mut bytes = genuine.clone();
         let at = values_at + 8 * vr(ctx.model, name) as usize;
@@ -629,10 +622,10 @@ fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
         }
         "bytes of another format version" => {
             let mut bytes = genuine.clone();
-            bytes[8..10].copy_from_slice(&2u16.to_le_bytes());
+            bytes[8..10].copy_from_slice(&(fmi_exporter::snapshot::FORMAT_VERSION + 1).to_le_bytes());
             reseal(bytes)
         }
-        "bytes truncated by 1" => genuine[..body_end + 7].to_vec(),
+        "bytes truncated by 1" => genuine[..genuine.len() - 1].to_vec(),
         "bytes truncated to 12" => genuine[..12].to_vec(),
         "one byte flipped" => {
             let mut bytes = genuine.clone();

@@ -6,7 +6,7 @@
 use crate::control::{self, ReferenceSample, SampleClock};
 use crate::physics::FlexibleJointParams;
 use flexjoint_dynamics::parameter::Parameter;
-use fmi_exporter::snapshot::Reader;
+use fmi_exporter::snapshot;
 use fmi_exporter::{Model, Values, Variable, VariableId};
 use std::marker::PhantomData;
 
@@ -173,37 +173,19 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         Ok(())
     }
 
+    /// The sample clock (period, first sample instant, next sample index)
+    /// and whether the host set an input at this point.
     fn save_state(&self, out: &mut Vec<u8>) {
-        save_clock(&self.clock, out);
-        out.push(self.inputs_set_here as u8);
+        snapshot::append(&(self.clock.parts(), self.inputs_set_here), out);
     }
 
     fn restore_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let (clock_bytes, flag) = match bytes.split_last() {
-            Some((&flag, clock_bytes)) if flag <= 1 => (clock_bytes, flag == 1),
-            _ => return Err("the controller's state in the FMU state is malformed".into()),
-        };
-        self.clock = restore_clock(clock_bytes)?;
-        self.inputs_set_here = flag;
+        let (parts, inputs_set_here): ((f64, f64, u64), bool) = snapshot::read(bytes, "the controller's state")?;
+        if !(parts.0 >= 0.0 && parts.1.is_finite()) {
+            return Err("the controller's sample clock in the FMU state is malformed".into());
+        }
+        self.clock = SampleClock::from_parts(parts);
+        self.inputs_set_here = inputs_set_here;
         Ok(())
     }
-}
-
-/// Appends a controller's sample clock to an FMU state snapshot:
-/// period (f64), first sample instant (f64), next sample index (u64).
-pub fn save_clock(clock: &SampleClock, out: &mut Vec<u8>) {
-    let (period, first_sample, next_index) = clock.parts();
-    out.extend_from_slice(&period.to_le_bytes());
-    out.extend_from_slice(&first_sample.to_le_bytes());
-    out.extend_from_slice(&next_index.to_le_bytes());
-}
-
-/// Reads back what `save_clock` wrote.
-pub fn restore_clock(bytes: &[u8]) -> Result<SampleClock, String> {
-    let mut reader = Reader::new(bytes);
-    let parts = (reader.f64("sample period")?, reader.f64("first sample time")?, reader.u64("next sample index")?);
-    if !(reader.is_empty() && parts.0 >= 0.0 && parts.1.is_finite()) {
-        return Err("the controller's sample clock in the FMU state is malformed".into());
-    }
-    Ok(SampleClock::from_parts(parts))
 }

@@ -37,3 +37,32 @@ pub const MODELS: [&str; 4] = ["FlexibleJoint", "SynergeticController", "Sliding
 
 /// The torque that makes the plant's step non-finite (fmi2Discard).
 pub const HUGE_TORQUE: f64 = 1.7e308;
+
+/// Where a serialized FMU state's instance-state byte and its first value
+/// are, as crates/fmi-exporter/src/snapshot.rs documents the format: magic
+/// 8, version 2, then (postcard) model name and GUID, each a varint length
+/// and the text, the state byte, time and last good time (f64 each), the
+/// outputs flag, and the values' varint count.
+pub fn snapshot_offsets(bytes: &[u8]) -> (usize, usize) {
+    let varint = |at: &mut usize| {
+        let (mut value, mut shift) = (0usize, 0);
+        loop {
+            let byte = bytes[*at];
+            *at += 1;
+            value |= usize::from(byte & 0x7f) << shift;
+            if byte & 0x80 == 0 {
+                return value;
+            }
+            shift += 7;
+        }
+    };
+    let mut at = 10;
+    for _ in 0..2 {
+        let n = varint(&mut at);
+        at += n;
+    }
+    let state_at = at;
+    at += 1 + 8 + 8 + 1;
+    varint(&mut at);
+    (state_at, at)
+}

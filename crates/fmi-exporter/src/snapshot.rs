@@ -2,27 +2,38 @@
 //!
 //! A snapshot is kept in memory in exactly its serialized form, so saving,
 //! restoring and serializing all go through one encoder and one checked
-//! decoder. The format is explicit and versioned, never a memory image;
-//! all numbers little-endian:
+//! decoder. The format is explicit and versioned, never a memory image:
 //!
 //! ```text
 //! magic            8 bytes  "FMIXSTAT"
-//! format version   u16      FORMAT_VERSION
-//! model name       u16 length + UTF-8
-//! GUID             u16 length + ASCII    (names the interface version)
-//! instance state   u8       InstanceState as u8
-//! time             f64
-//! last good time   f64
-//! outputs stale    u8       0 or 1
-//! values           u32 count + count x f64, by value reference
-//! model state      u32 length + bytes    (the model's own encoding)
-//! checksum         u64      FNV-1a of every byte before it
+//! format version   u16 LE   FORMAT_VERSION
+//! body             postcard (serde) encoding of, in order:
+//!   model name       string (varint length + UTF-8)
+//!   GUID             string               (names the interface version)
+//!   instance state   u8       InstanceState as u8
+//!   time             f64 LE
+//!   last good time   f64 LE
+//!   outputs stale    bool (one byte, 0 or 1)
+//!   values           varint count + count x f64 LE, by value reference
+//!   model state      varint length + bytes   (the model's own, see `append`)
+//! checksum         u32 LE   CRC-32 (IEEE, as zlib's crc32) of every byte before it
 //! ```
+//!
+//! Magic and version stay outside the postcard body, so a foreign or a
+//! future format is recognised before anything else is read.
 
 use crate::fmi2::state::InstanceState;
+use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"FMIXSTAT";
-pub const FORMAT_VERSION: u16 = 1;
+/// 2: a postcard body and a CRC-32 (crc32fast); 1 had hand-written fields
+/// and a 64-bit FNV-1a.
+pub const FORMAT_VERSION: u16 = 2;
+
+/// Bytes of the checksum at the end.
+pub const CHECKSUM_LEN: usize = 4;
+/// Bytes of magic and version before the body.
+const HEADER_LEN: usize = MAGIC.len() + 2;
 
 /// Everything an instance needs to continue exactly where it was.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,89 +46,82 @@ pub struct InstanceSnapshot {
     pub model_state: Vec<u8>,
 }
 
-/// 64-bit FNV-1a: cheap, and any flipped byte changes it.
-fn checksum(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &b| (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+/// The body as serde sees it (borrowing the texts when decoding).
+#[derive(Serialize, Deserialize)]
+struct Body<'a> {
+    model: &'a str,
+    guid: &'a str,
+    state: u8,
+    time: f64,
+    last_successful_time: f64,
+    outputs_stale: bool,
+    values: Vec<f64>,
+    #[serde(with = "serde_bytes_compat")]
+    model_state: Vec<u8>,
+}
+
+/// `Vec<u8>` as a byte string (postcard: varint length + the bytes), the
+/// same bytes serde's default sequence encoding gives for u8 elements.
+mod serde_bytes_compat {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(bytes: &[u8], serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_bytes(bytes)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<u8>, D::Error> {
+        <&[u8]>::deserialize(deserializer).map(<[u8]>::to_vec)
+    }
+}
+
+/// CRC-32 (crc32fast, already linked through the zip writer): any burst
+/// of up to 32 flipped bits changes it.
+fn checksum(bytes: &[u8]) -> u32 {
+    crc32fast::hash(bytes)
+}
+
+/// Replaces the checksum (the last [`CHECKSUM_LEN`] bytes) by that of the
+/// bytes before it: for tests that forge a state with a valid checksum.
+pub fn reseal(bytes: &mut [u8]) {
+    let n = bytes.len() - CHECKSUM_LEN;
+    let sum = checksum(&bytes[..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
 }
 
 pub fn encode(model_name: &str, guid: &str, snapshot: &InstanceSnapshot) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 + 8 * snapshot.values.len() + snapshot.model_state.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    for text in [model_name, guid] {
-        out.extend_from_slice(&(text.len() as u16).to_le_bytes());
-        out.extend_from_slice(text.as_bytes());
-    }
-    out.push(snapshot.state as u8);
-    out.extend_from_slice(&snapshot.time.to_le_bytes());
-    out.extend_from_slice(&snapshot.last_successful_time.to_le_bytes());
-    out.push(snapshot.outputs_stale as u8);
-    out.extend_from_slice(&(snapshot.values.len() as u32).to_le_bytes());
-    for value in &snapshot.values {
-        out.extend_from_slice(&value.to_le_bytes());
-    }
-    out.extend_from_slice(&(snapshot.model_state.len() as u32).to_le_bytes());
-    out.extend_from_slice(&snapshot.model_state);
+    let body = Body {
+        model: model_name,
+        guid,
+        state: snapshot.state as u8,
+        time: snapshot.time,
+        last_successful_time: snapshot.last_successful_time,
+        outputs_stale: snapshot.outputs_stale,
+        values: snapshot.values.clone(),
+        model_state: snapshot.model_state.clone(),
+    };
+    let mut out = postcard::to_extend(&body, out).expect("a Vec grows as needed");
     let sum = checksum(&out);
     out.extend_from_slice(&sum.to_le_bytes());
     out
 }
 
-/// Reads fields in order, failing with a message on a short input.
-pub struct Reader<'a> {
-    bytes: &'a [u8],
-    position: usize,
+/// Appends `value` to a model's own state (`Model::save_state`), in the
+/// body's encoding (postcard).
+pub fn append<T: Serialize>(value: &T, out: &mut Vec<u8>) {
+    let bytes = std::mem::take(out);
+    *out = postcard::to_extend(value, bytes).expect("a Vec grows as needed");
 }
 
-impl<'a> Reader<'a> {
-    pub fn new(bytes: &'a [u8]) -> Self {
-        Self { bytes, position: 0 }
-    }
-
-    pub fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
-        let end = self.position.checked_add(n).filter(|&end| end <= self.bytes.len()).ok_or_else(|| {
-            format!(
-                "the bytes are truncated: {what} needs {n} bytes at offset {}, {} remain",
-                self.position,
-                self.bytes.len() - self.position
-            )
-        })?;
-        let field = &self.bytes[self.position..end];
-        self.position = end;
-        Ok(field)
-    }
-
-    pub fn array<const N: usize>(&mut self, what: &str) -> Result<[u8; N], String> {
-        Ok(self.take(N, what)?.try_into().expect("take returns N bytes"))
-    }
-
-    pub fn u8(&mut self, what: &str) -> Result<u8, String> {
-        Ok(self.array::<1>(what)?[0])
-    }
-
-    pub fn u16(&mut self, what: &str) -> Result<u16, String> {
-        Ok(u16::from_le_bytes(self.array(what)?))
-    }
-
-    pub fn u32(&mut self, what: &str) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.array(what)?))
-    }
-
-    pub fn u64(&mut self, what: &str) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.array(what)?))
-    }
-
-    pub fn f64(&mut self, what: &str) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.array(what)?))
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.position == self.bytes.len()
-    }
-
-    fn text(&mut self, what: &str) -> Result<String, String> {
-        let n = self.u16(what)? as usize;
-        String::from_utf8(self.take(n, what)?.to_vec()).map_err(|_| format!("{what} is not UTF-8"))
+/// Reads back exactly one value that [`append`] wrote; `what` names it in
+/// the error.
+pub fn read<'a, T: Deserialize<'a>>(bytes: &'a [u8], what: &str) -> Result<T, String> {
+    match postcard::take_from_bytes::<T>(bytes) {
+        Ok((value, [])) => Ok(value),
+        Ok((_, rest)) => Err(format!("{what} is followed by {} bytes too many", rest.len())),
+        Err(e) => Err(format!("{what} cannot be read ({e})")),
     }
 }
 
@@ -128,60 +132,54 @@ pub fn decode(bytes: &[u8], model_name: &str, guid: &str, value_count: usize) ->
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err("the bytes are not an FMU state of this library (wrong magic number)".into());
     }
-    if bytes.len() < MAGIC.len() + 2 + 8 {
+    if bytes.len() < HEADER_LEN + CHECKSUM_LEN {
         return Err(format!("the bytes are truncated: {} bytes cannot hold an FMU state", bytes.len()));
     }
-    let (body, tail) = bytes.split_at(bytes.len() - 8);
-    let mut reader = Reader::new(body);
-    reader.take(MAGIC.len(), "magic")?;
-    let version = reader.u16("format version")?;
+    let version = u16::from_le_bytes([bytes[MAGIC.len()], bytes[MAGIC.len() + 1]]);
     if version != FORMAT_VERSION {
         return Err(format!(
             "FMU state format version {version} is not supported (this binary reads version {FORMAT_VERSION})"
         ));
     }
-    if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
+    let (sealed, tail) = bytes.split_at(bytes.len() - CHECKSUM_LEN);
+    if checksum(sealed) != u32::from_le_bytes(tail.try_into().expect("CHECKSUM_LEN bytes")) {
         return Err("the bytes are corrupted or truncated (checksum mismatch)".into());
     }
-    let saved_model = reader.text("model name")?;
-    let saved_guid = reader.text("GUID")?;
-    if saved_model != model_name {
-        return Err(format!("the FMU state belongs to model {saved_model}, not to {model_name}"));
+    let body: Body = match postcard::take_from_bytes(&sealed[HEADER_LEN..]) {
+        Ok((body, [])) => body,
+        Ok(_) => return Err("the bytes hold more than one FMU state".into()),
+        Err(e) => return Err(format!("the bytes are not a readable FMU state ({e})")),
+    };
+    if body.model != model_name {
+        return Err(format!("the FMU state belongs to model {}, not to {model_name}", body.model));
     }
-    if saved_guid != guid {
+    if body.guid != guid {
         return Err(format!(
-            "the FMU state was saved by another interface version of {model_name} (GUID {saved_guid}, this FMU has {guid})"
+            "the FMU state was saved by another interface version of {model_name} (GUID {}, this FMU has {guid})",
+            body.guid
         ));
     }
-    let state_byte = reader.u8("instance state")?;
     let state = InstanceState::ALL
         .into_iter()
-        .find(|s| *s as u8 == state_byte)
-        .ok_or_else(|| format!("instance state {state_byte} is unknown"))?;
-    let time = reader.f64("time")?;
-    let last_successful_time = reader.f64("last successful time")?;
-    let outputs_stale = match reader.u8("outputs flag")? {
-        0 => false,
-        1 => true,
-        other => return Err(format!("outputs flag {other} is neither 0 nor 1")),
-    };
-    let count = reader.u32("value count")? as usize;
-    if count != value_count {
-        return Err(format!("the FMU state holds {count} values, {model_name} has {value_count}"));
-    }
-    let values = (0..count).map(|_| reader.f64("value")).collect::<Result<Vec<_>, _>>()?;
-    let model_length = reader.u32("model state length")? as usize;
-    let model_state = reader.take(model_length, "model state")?.to_vec();
-    if !reader.is_empty() {
-        return Err("the bytes hold more than one FMU state".into());
+        .find(|s| *s as u8 == body.state)
+        .ok_or_else(|| format!("instance state {} is unknown", body.state))?;
+    if body.values.len() != value_count {
+        return Err(format!("the FMU state holds {} values, {model_name} has {value_count}", body.values.len()));
     }
     // Values are not checked here: a computed output may legitimately be
     // NaN or infinite (a controller fed absurd inputs); the instance checks
     // every value a host could have set against its declaration.
-    if !(time.is_finite() && last_successful_time.is_finite()) {
+    if !(body.time.is_finite() && body.last_successful_time.is_finite()) {
         return Err("the FMU state holds a non-finite time".into());
     }
-    Ok(InstanceSnapshot { state, time, last_successful_time, outputs_stale, values, model_state })
+    Ok(InstanceSnapshot {
+        state,
+        time: body.time,
+        last_successful_time: body.last_successful_time,
+        outputs_stale: body.outputs_stale,
+        values: body.values,
+        model_state: body.model_state,
+    })
 }
 
 #[cfg(test)]
@@ -238,10 +236,33 @@ mod tests {
             }
         }
         // A well-formed state of another format version is refused by version.
-        let mut other_version = bytes[..bytes.len() - 8].to_vec();
+        let mut other_version = bytes[..bytes.len() - CHECKSUM_LEN].to_vec();
         other_version[8..10].copy_from_slice(&7u16.to_le_bytes());
         let sum = checksum(&other_version);
         other_version.extend_from_slice(&sum.to_le_bytes());
         assert!(refuse(&other_version, "Plant", GUID, 3).contains("version 7 is not supported"));
+        // Sealed but unreadable, or with bytes after the state.
+        let mut cut = bytes[..20].to_vec();
+        cut.extend_from_slice(&[0; CHECKSUM_LEN]);
+        reseal(&mut cut);
+        assert!(
+            refuse(&cut, "Plant", GUID, 3).contains("not a readable FMU state"),
+            "{}",
+            refuse(&cut, "Plant", GUID, 3)
+        );
+        let mut longer = bytes[..bytes.len() - CHECKSUM_LEN].to_vec();
+        longer.extend_from_slice(&[0; 1 + CHECKSUM_LEN]);
+        reseal(&mut longer);
+        assert!(refuse(&longer, "Plant", GUID, 3).contains("more than one FMU state"));
+    }
+
+    #[test]
+    fn a_model_state_reads_back_exactly_once() {
+        let mut out = vec![];
+        append(&(0.005_f64, 1.5_f64, 7_u64, true), &mut out);
+        assert_eq!(read::<(f64, f64, u64, bool)>(&out, "clock").unwrap(), (0.005, 1.5, 7, true));
+        assert!(read::<(f64, f64, u64, bool)>(&out[..5], "clock").unwrap_err().contains("clock cannot be read"));
+        out.push(0);
+        assert!(read::<(f64, f64, u64, bool)>(&out, "clock").unwrap_err().contains("1 bytes too many"));
     }
 }
