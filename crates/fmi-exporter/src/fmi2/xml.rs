@@ -1,7 +1,10 @@
 //! `modelDescription.xml` generated from a [`ModelSpec`].
 //!
-//! Written by hand rather than through `fmi-schema`: its FMI 2.0 types
-//! cannot carry unit, min or max on a variable. The output is checked by
+//! Written through quick-xml's event writer (escaping, indentation) rather
+//! than `fmi-schema`, whose FMI 2.0 types cannot carry unit, min or max on
+//! a variable. The text is byte for byte what the GUID hashes, so its
+//! layout (attribute order, two-space indentation, `<!-- Index n -->`) is
+//! part of the interface. The output is checked by
 //! `fmpy validate` in the Python tests and against the committed copies in
 //! `modelDescription/` by `cargo test`.
 
@@ -9,8 +12,9 @@ use crate::logging::LogCategory;
 use crate::model::ModelSpec;
 use crate::provenance::GenerationTime;
 use crate::variables::{Causality, Dependencies, Initial, Type, Variable, format_number};
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use sha2::{Digest, Sha256};
-use std::fmt::Write;
 
 /// The `modelDescription.xml` of a model without `generationDateAndTime`:
 /// everything that follows from the code alone. This is what
@@ -34,20 +38,10 @@ pub fn guid(spec: &ModelSpec) -> String {
     format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
 }
 
-/// Escapes the XML markup characters of an attribute value or text.
+/// Escapes the XML markup characters of an attribute value or text
+/// (`& < > " '`), as quick-xml does for every attribute it writes.
 pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    out
+    quick_xml::escape::escape(text).into_owned()
 }
 
 /// The description as written to the XML: the declared text, plus the
@@ -57,54 +51,71 @@ pub fn full_description(v: &Variable) -> String {
     if strict { format!("{} (valid: {})", v.description, v.range_text()) } else { v.description.to_string() }
 }
 
-fn write_variable(out: &mut String, v: &Variable) {
-    let _ = write!(
-        out,
-        "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-        escape(v.name),
-        v.value_reference,
-        escape(&full_description(v)),
-        v.causality.name(),
-        v.variability.name()
-    );
+/// An element with its attributes, in the order given (quick-xml escapes
+/// the values).
+fn element<'a>(name: &'a str, attributes: &[(&str, &str)]) -> BytesStart<'a> {
+    let mut start = BytesStart::new(name);
+    for &(key, value) in attributes {
+        start.push_attribute((key, value));
+    }
+    start
+}
+
+/// Writes one event; a `Vec<u8>` never fails to grow.
+fn put(writer: &mut Writer<Vec<u8>>, event: Event) {
+    writer.write_event(event).expect("writing to a Vec cannot fail");
+}
+
+fn write_variable(writer: &mut Writer<Vec<u8>>, v: &Variable) {
+    let value_reference = v.value_reference.to_string();
+    let description = full_description(v);
+    let mut attributes = vec![
+        ("name", v.name),
+        ("valueReference", value_reference.as_str()),
+        ("description", description.as_str()),
+        ("causality", v.causality.name()),
+        ("variability", v.variability.name()),
+    ];
     if let Some(initial) = v.initial {
-        out.push_str(match initial {
-            Initial::Exact => " initial=\"exact\"",
-            Initial::Calculated => " initial=\"calculated\"",
-        });
+        attributes.push((
+            "initial",
+            match initial {
+                Initial::Exact => "exact",
+                Initial::Calculated => "calculated",
+            },
+        ));
     }
-    out.push_str(">\n      <");
-    out.push_str(v.kind.name());
-    let mut attribute = |name: &str, value: String| {
-        let _ = write!(out, " {name}=\"{}\"", escape(&value));
-    };
-    if let Some(unit) = v.unit {
-        attribute("unit", unit.to_string());
-    }
-    if let Some(display) = v.display_unit {
-        attribute("displayUnit", display.to_string());
-    }
+    put(writer, Event::Start(element("ScalarVariable", &attributes)));
     let number = |x: f64, kind: Type| match kind {
         Type::Integer => format!("{}", x as i64),
         _ => format_number(x),
     };
+    let mut typed: Vec<(&str, String)> = Vec::new();
+    if let Some(unit) = v.unit {
+        typed.push(("unit", unit.to_string()));
+    }
+    if let Some(display) = v.display_unit {
+        typed.push(("displayUnit", display.to_string()));
+    }
     if let Some(min) = v.min {
-        attribute("min", number(min.value, v.kind));
+        typed.push(("min", number(min.value, v.kind)));
     }
     if let Some(max) = v.max {
-        attribute("max", number(max.value, v.kind));
+        typed.push(("max", number(max.value, v.kind)));
     }
     if let Some(nominal) = v.nominal {
-        attribute("nominal", format_number(nominal));
+        typed.push(("nominal", format_number(nominal)));
     }
     if let Some(start) = v.start {
         let text = match v.kind {
             Type::Boolean => (if start != 0.0 { "true" } else { "false" }).to_string(),
             kind => number(start, kind),
         };
-        attribute("start", text);
+        typed.push(("start", text));
     }
-    out.push_str("/>\n    </ScalarVariable>\n");
+    let typed: Vec<(&str, &str)> = typed.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    put(writer, Event::Empty(element(v.kind.name(), &typed)));
+    put(writer, Event::End(BytesEnd::new("ScalarVariable")));
 }
 
 /// 1-based indices (as ModelStructure counts) of the variables that match.
@@ -117,105 +128,117 @@ fn join(list: &[usize]) -> String {
 }
 
 fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> String {
-    let mut out = String::new();
-    let generated = generated.map(|time| format!(" generationDateAndTime=\"{}\"", time.iso8601())).unwrap_or_default();
-    let _ = write!(
-        out,
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
-         <fmiModelDescription fmiVersion=\"2.0\" modelName=\"{name}\" guid=\"{guid}\" description=\"{description}\" \
-         author=\"{author}\" version=\"{version}\" copyright=\"{copyright}\" license=\"{license}\" \
-         generationTool=\"{tool}\"{generated} variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
-        name = escape(spec.name),
-        description = escape(spec.description),
-        author = escape(spec.provenance.author),
-        version = escape(spec.provenance.version),
-        copyright = escape(spec.provenance.copyright),
-        license = escape(spec.provenance.license),
-        tool = spec.provenance.generation_tool,
-    );
+    let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
+    put(&mut writer, Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    let provenance = spec.provenance;
+    let generated = generated.map(GenerationTime::iso8601);
+    let mut root = vec![
+        ("fmiVersion", "2.0"),
+        ("modelName", spec.name),
+        ("guid", guid),
+        ("description", spec.description),
+        ("author", provenance.author),
+        ("version", provenance.version),
+        ("copyright", provenance.copyright),
+        ("license", provenance.license),
+        ("generationTool", provenance.generation_tool),
+    ];
+    if let Some(generated) = &generated {
+        root.push(("generationDateAndTime", generated.as_str()));
+    }
+    root.extend([("variableNamingConvention", "flat"), ("numberOfEventIndicators", "0")]);
+    put(&mut writer, Event::Start(element("fmiModelDescription", &root)));
+
     // Capabilities, stated honestly: what the exporter implements (see the
     // README's table of functions) and what the model declares it can do.
     let flag = |on: bool| if on { "true" } else { "false" };
     let capabilities = spec.capabilities;
-    let _ = writeln!(
-        out,
-        "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
-         canHandleVariableCommunicationStepSize=\"{}\" canInterpolateInputs=\"false\" \
-         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
-         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"{}\" canSerializeFMUstate=\"{}\" providesDirectionalDerivative=\"false\"/>",
-        escape(spec.name),
-        flag(capabilities.variable_communication_step_size),
-        flag(capabilities.fmu_state),
-        flag(capabilities.fmu_state),
+    put(
+        &mut writer,
+        Event::Empty(element(
+            "CoSimulation",
+            &[
+                ("modelIdentifier", spec.name),
+                ("needsExecutionTool", "false"),
+                ("canHandleVariableCommunicationStepSize", flag(capabilities.variable_communication_step_size)),
+                ("canInterpolateInputs", "false"),
+                ("maxOutputDerivativeOrder", "0"),
+                ("canRunAsynchronuously", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", flag(capabilities.fmu_state)),
+                ("canSerializeFMUstate", flag(capabilities.fmu_state)),
+                ("providesDirectionalDerivative", "false"),
+            ],
+        )),
     );
 
     let mut used_units: Vec<&crate::Unit> =
         spec.units.iter().filter(|u| spec.variables.iter().any(|v| v.unit == Some(u.name))).collect();
     used_units.sort_by_key(|u| u.name);
     if !used_units.is_empty() {
-        out.push_str("  <UnitDefinitions>\n");
+        put(&mut writer, Event::Start(BytesStart::new("UnitDefinitions")));
         for unit in used_units {
-            let _ = write!(out, "    <Unit name=\"{}\">\n      <BaseUnit", escape(unit.name));
-            for (name, exponent) in unit.base.exponents() {
-                if exponent != 0 {
-                    let _ = write!(out, " {name}=\"{exponent}\"");
-                }
-            }
-            out.push_str("/>\n");
+            put(&mut writer, Event::Start(element("Unit", &[("name", unit.name)])));
+            let exponents: Vec<(&str, String)> =
+                unit.base.exponents().into_iter().filter(|(_, e)| *e != 0).map(|(n, e)| (n, e.to_string())).collect();
+            let exponents: Vec<(&str, &str)> = exponents.iter().map(|(n, e)| (*n, e.as_str())).collect();
+            put(&mut writer, Event::Empty(element("BaseUnit", &exponents)));
             for display in unit.display_units {
-                let _ = writeln!(
-                    out,
-                    "      <DisplayUnit name=\"{}\" factor=\"{}\"/>",
-                    escape(display.name),
-                    format_number(display.factor)
+                let factor = format_number(display.factor);
+                put(
+                    &mut writer,
+                    Event::Empty(element("DisplayUnit", &[("name", display.name), ("factor", factor.as_str())])),
                 );
             }
-            out.push_str("    </Unit>\n");
+            put(&mut writer, Event::End(BytesEnd::new("Unit")));
         }
-        out.push_str("  </UnitDefinitions>\n");
+        put(&mut writer, Event::End(BytesEnd::new("UnitDefinitions")));
     }
 
-    out.push_str("  <LogCategories>\n");
+    put(&mut writer, Event::Start(BytesStart::new("LogCategories")));
     for category in LogCategory::ALL {
-        let _ = writeln!(
-            out,
-            "    <Category name=\"{}\" description=\"{}\"/>",
-            category.name(),
-            escape(category.description())
+        put(
+            &mut writer,
+            Event::Empty(element("Category", &[("name", category.name()), ("description", category.description())])),
         );
     }
-    out.push_str("  </LogCategories>\n");
+    put(&mut writer, Event::End(BytesEnd::new("LogCategories")));
 
     let experiment = spec.default_experiment;
-    let _ = writeln!(
-        out,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        format_number(experiment.start_time),
-        format_number(experiment.stop_time),
-        format_number(experiment.step_size)
+    let times = [experiment.start_time, experiment.stop_time, experiment.step_size].map(format_number);
+    put(
+        &mut writer,
+        Event::Empty(element(
+            "DefaultExperiment",
+            &[("startTime", times[0].as_str()), ("stopTime", times[1].as_str()), ("stepSize", times[2].as_str())],
+        )),
     );
 
-    out.push_str("  <ModelVariables>\n");
+    put(&mut writer, Event::Start(BytesStart::new("ModelVariables")));
     for (index, v) in spec.variables.iter().enumerate() {
-        let _ = writeln!(out, "    <!-- Index {} -->", index + 1);
-        write_variable(&mut out, v);
+        put(&mut writer, Event::Comment(BytesText::from_escaped(format!(" Index {} ", index + 1))));
+        write_variable(&mut writer, v);
     }
-    out.push_str("  </ModelVariables>\n");
+    put(&mut writer, Event::End(BytesEnd::new("ModelVariables")));
 
     let inputs = indices(spec, |v| v.causality == Causality::Input);
     let outputs = indices(spec, |v| v.causality == Causality::Output);
-    out.push_str("  <ModelStructure>\n");
+    put(&mut writer, Event::Start(BytesStart::new("ModelStructure")));
     if !outputs.is_empty() {
-        out.push_str("    <Outputs>\n");
+        put(&mut writer, Event::Start(BytesStart::new("Outputs")));
         for &index in &outputs {
             let deps = match spec.variables[index - 1].dependencies {
                 Dependencies::NoInputs => String::new(),
                 Dependencies::AllInputs => join(&inputs),
             };
-            let _ = writeln!(out, "      <Unknown index=\"{index}\" dependencies=\"{deps}\"/>");
+            let index = index.to_string();
+            put(
+                &mut writer,
+                Event::Empty(element("Unknown", &[("index", index.as_str()), ("dependencies", deps.as_str())])),
+            );
         }
-        out.push_str("    </Outputs>\n");
+        put(&mut writer, Event::End(BytesEnd::new("Outputs")));
     }
     // In co-simulation the initial unknowns are the outputs computed during
     // initialization; they may depend on any input or exact parameter, so
@@ -223,13 +246,17 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
     let initial_unknowns =
         indices(spec, |v| v.causality == Causality::Output && v.initial == Some(Initial::Calculated));
     if !initial_unknowns.is_empty() {
-        out.push_str("    <InitialUnknowns>\n");
+        put(&mut writer, Event::Start(BytesStart::new("InitialUnknowns")));
         for index in initial_unknowns {
-            let _ = writeln!(out, "      <Unknown index=\"{index}\"/>");
+            let index = index.to_string();
+            put(&mut writer, Event::Empty(element("Unknown", &[("index", index.as_str())])));
         }
-        out.push_str("    </InitialUnknowns>\n");
+        put(&mut writer, Event::End(BytesEnd::new("InitialUnknowns")));
     }
-    out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    put(&mut writer, Event::End(BytesEnd::new("ModelStructure")));
+    put(&mut writer, Event::End(BytesEnd::new("fmiModelDescription")));
+    let mut out = String::from_utf8(writer.into_inner()).expect("quick-xml writes the UTF-8 it is given");
+    out.push('\n');
     out
 }
 
