@@ -58,7 +58,7 @@ def test_fmpy_info_shows_the_generation_date():
 
 
 def package_into(folder: Path, environment: dict) -> list[Path]:
-    subprocess.run([str(built(PACKAGER)), str(built(LIBRARY)), str(folder)], check=True, capture_output=True,
+    subprocess.run([str(built(PACKAGER)), str(folder), f"linux64={built(LIBRARY)}"], check=True, capture_output=True,
                    env=environment)
     return sorted(p.relative_to(folder) for p in folder.rglob("*") if p.is_file())
 
