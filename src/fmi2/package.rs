@@ -174,8 +174,7 @@ mod tests {
         let spec = crate::registry()[0];
         let destination = std::env::temp_dir().join(format!("wrong-folder-{}.fmu", std::process::id()));
         let time = GenerationTime::from_unix_seconds(1_798_000_000);
-        let error =
-            write_fmu(spec, &[Binary { platform: "linux64", library: &pe }], &destination, &time).unwrap_err();
+        let error = write_fmu(spec, &[Binary { platform: "linux64", library: &pe }], &destination, &time).unwrap_err();
         assert!(error.to_string().contains("not PE x86-64"), "{error}");
         assert!(!destination.exists(), "nothing is written when a binary is refused");
     }
