@@ -195,3 +195,39 @@ def test_sampled_state_is_restored_exactly(make_slave, model):
     first.fmu.setFMUstate(saved)
     assert future() == once
     first.fmu.freeFMUstate(saved)
+
+
+@pytest.mark.parametrize("model", CONTROLLERS)
+def test_log_samples_names_each_instant_once_with_its_inputs(make_slave, model):
+    """The controllers' own log category logSamples (declared in the model
+    description beside the exporter's) reports each sample: taken for good
+    once per instant, from the inputs held over the step that holds it."""
+    declared = [c.name for c in make_slave(model).extracted.model_description.logCategories]
+    assert "logSamples" in declared and declared[:4] == [
+        "logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls"]
+    h = 4e-3
+    slave = make_slave(model).instantiate().initialize(Ts=TS)
+    slave.fmu.setDebugLogging(True, ["logSamples"])
+    input_vrs = slave.refs(INPUTS)
+    points = grid(h)[:51]  # to t = 0.2 s
+    for k, t in enumerate(points[:-1]):
+        slave.fmu.setReal(input_vrs, inputs_at(float(t)))
+        slave.fmu.getReal(slave.refs(["tau"]))
+        slave.fmu.doStep(float(t), h)
+    final = [r.message for r in slave.messages("logSamples") if "taken for good" in r.message]
+    instants = [float(m.split("sample at t = ")[1].split(" ")[0]) for m in final]
+    expected = list(instants_up_to(float(points[-1]) - 1e-9))
+    np.testing.assert_allclose(instants, expected, atol=1e-12)
+    # 0.01 lies inside the step from 0.008; 0.02 is a communication point.
+    assert any("sample at t = 0.01 taken for good from the inputs held over the step from t = 0.008" in m
+               for m in final), final[:3]
+    assert any(r.message.startswith("sample at t = 0.02 from the inputs set at this point")
+               for r in slave.messages("logSamples")), "the provisional sample at a communication point"
+    # Off by the host's default call; the plant declares no such category.
+    slave.fmu.setDebugLogging(False, [])
+    slave.clear_log()
+    slave.fmu.setReal(input_vrs, inputs_at(0.2))
+    slave.fmu.doStep(float(points[-1]), h)
+    assert not slave.messages("logSamples")
+    plant = make_slave("FlexibleJoint").instantiate()
+    plant.refused(plant.fmu.setDebugLogging, True, ["logSamples"]).expect("unknown log category", "logSamples")

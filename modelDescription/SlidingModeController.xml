@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SlidingModeController" guid="{882c011e-1de3-e6b9-beec-847d8c0d486b}" description="Classical sliding mode controller with a boundary layer for a flexible joint" author="The flexjoint-fmu authors" version="0.1.0" copyright="Copyright (c) 2026 The flexjoint-fmu authors" license="MIT" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SlidingModeController" guid="{e05f74fa-c665-40d8-869c-522c8abd438f}" description="Classical sliding mode controller with a boundary layer for a flexible joint" author="The flexjoint-fmu authors" version="0.1.0" copyright="Copyright (c) 2026 The flexjoint-fmu authors" license="MIT" generationTool="flexjoint-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SlidingModeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -56,6 +56,7 @@
     <Category name="logStatusWarning" description="Calls that succeeded with fmi2Warning, with the reason"/>
     <Category name="logStatusDiscard" description="Steps discarded with fmi2Discard, with the reason"/>
     <Category name="logCalls" description="Every FMI function call and the state it was made in (verbose)"/>
+    <Category name="logSamples" description="Each sample a sampled controller (Ts &gt; 0) takes: its instant and which inputs it used"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>

@@ -383,6 +383,7 @@ mod tests {
         provenance: &crate::models::PROVENANCE,
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
         capabilities: fmi_exporter::Capabilities::ALL,
+        log_categories: &[],
         documentation_html: "",
         create: || Box::new(Inert),
     };

@@ -7,7 +7,8 @@ use crate::control::{self, ReferenceSample, SampleClock};
 use crate::physics::FlexibleJointParams;
 use flexjoint_dynamics::parameter::Parameter;
 use fmi_exporter::snapshot;
-use fmi_exporter::{Model, Values, Variable, VariableId};
+use fmi_exporter::variables::format_number;
+use fmi_exporter::{Model, ModelLogCategory, Values, Variable, VariableId};
 use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting
@@ -123,12 +124,34 @@ pub struct SampledController<L> {
     clock: SampleClock,
     /// The host set an input at the current communication point.
     inputs_set_here: bool,
+    /// The host switched `logSamples` on; the messages not yet handed over.
+    log_samples: bool,
+    log: Vec<String>,
     law: PhantomData<L>,
 }
 
+/// The controllers' own log category: when and from which inputs they
+/// sample, to check a host's call order against the semantics above.
+pub const SAMPLED_CONTROLLER_LOG: &[ModelLogCategory] = &[ModelLogCategory {
+    name: "logSamples",
+    description: "Each sample a sampled controller (Ts > 0) takes: its instant and which inputs it used",
+}];
+
 impl<L> SampledController<L> {
     pub fn new() -> Self {
-        Self { clock: SampleClock::new(0.0, 0.0), inputs_set_here: false, law: PhantomData }
+        Self {
+            clock: SampleClock::new(0.0, 0.0),
+            inputs_set_here: false,
+            log_samples: false,
+            log: Vec::new(),
+            law: PhantomData,
+        }
+    }
+
+    fn note(&mut self, message: impl FnOnce() -> String) {
+        if self.log_samples {
+            self.log.push(message());
+        }
     }
 }
 
@@ -145,10 +168,29 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         self.inputs_set_here = true;
     }
 
+    fn set_logging(&mut self, enabled: u64) {
+        self.log_samples = enabled & 1 != 0;
+    }
+
+    fn drain_log(&mut self, out: &mut dyn FnMut(usize, &str)) {
+        for message in self.log.drain(..) {
+            out(0, &message);
+        }
+    }
+
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         let clock = &self.clock;
-        if clock.is_continuous() || (clock.is_due(time) && (clock.before_first_sample() || self.inputs_set_here)) {
+        if clock.is_continuous() {
             L::evaluate(values);
+        } else if clock.is_due(time) && (clock.before_first_sample() || self.inputs_set_here) {
+            L::evaluate(values);
+            let source = if self.inputs_set_here { "the inputs set at this point" } else { "the start values" };
+            self.note(|| {
+                format!(
+                    "sample at t = {} from {source} (a later set before the step takes it again)",
+                    format_number(time)
+                )
+            });
         }
     }
 
@@ -167,6 +209,22 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         // sees the same held inputs, so one evaluation serves them all.
         if self.clock.has_instant_before(end) {
             L::evaluate(values);
+            let (first, first_index) = (self.clock.next_instant(), self.clock.parts().2);
+            self.clock.pass_instants_before(end);
+            let count = self.clock.parts().2 - first_index;
+            let last = self.clock.instant(first_index + count.saturating_sub(1));
+            self.note(|| {
+                let instants = if count > 1 {
+                    format!("samples at t = {} to {} ({count})", format_number(first), format_number(last))
+                } else {
+                    format!("sample at t = {}", format_number(first))
+                };
+                format!(
+                    "{instants} taken for good from the inputs held over the step from t = {} to {}",
+                    format_number(time),
+                    format_number(end)
+                )
+            });
         }
         self.clock.pass_instants_before(end);
         self.inputs_set_here = false;

@@ -61,6 +61,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
     capabilities: fmi_exporter::Capabilities::ALL,
+    log_categories: &[],
     documentation_html: include_str!("flexible_joint.html"),
     create: || Box::new(FlexibleJointModel),
 };

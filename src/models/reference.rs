@@ -44,6 +44,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 20.0, step_size: 1e-3 },
     capabilities: fmi_exporter::Capabilities::ALL,
+    log_categories: &[],
     documentation_html: include_str!("reference.html"),
     create: || Box::new(ReferenceModel),
 };

@@ -47,6 +47,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     provenance: &super::PROVENANCE,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-3 },
     capabilities: fmi_exporter::Capabilities::ALL,
+    log_categories: SAMPLED_CONTROLLER_LOG,
     documentation_html: concat!(include_str!("sliding_mode_controller.html"), include_str!("sampled_controller.html")),
     create: || Box::new(SampledController::<SlidingMode>::new()),
 };

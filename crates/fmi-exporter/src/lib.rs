@@ -26,6 +26,7 @@ pub mod snapshot;
 pub mod units;
 pub mod variables;
 
+pub use logging::ModelLogCategory;
 pub use model::{Capabilities, DefaultExperiment, Model, ModelSpec, Values, VariableId};
 pub use provenance::Provenance;
 pub use units::{BaseUnit, DisplayUnit, Unit};

@@ -1,6 +1,7 @@
 //! What a model provides to the exporter: its declaration ([`ModelSpec`])
 //! and its behaviour ([`Model`]) on a store of variable values ([`Values`]).
 
+use crate::logging::{LogCategory, MAX_MODEL_LOG_CATEGORIES, ModelLogCategory};
 use crate::provenance::Provenance;
 use crate::units::Unit;
 use crate::variables::{Causality, Type, Variability, Variable};
@@ -91,6 +92,16 @@ pub trait Model: Send {
     /// point (called after the values are stored).
     fn inputs_set(&mut self) {}
 
+    /// The host switched the model's own log categories: bit j stands for
+    /// `ModelSpec::log_categories[j]`. Called at instantiation, on every
+    /// change, and on a fresh model after a reset or a restore.
+    fn set_logging(&mut self, _enabled: u64) {}
+
+    /// Hands over the messages logged since the last call, each with the
+    /// index of its category in `ModelSpec::log_categories`. Called after
+    /// each call into the model while one of its categories is on.
+    fn drain_log(&mut self, _out: &mut dyn FnMut(usize, &str)) {}
+
     /// Brings outputs that depend directly on inputs (or on time) up to date
     /// with the current inputs. Called before any output is read after an
     /// input or a step changed something.
@@ -166,6 +177,9 @@ pub struct ModelSpec {
     pub provenance: &'static Provenance,
     pub default_experiment: DefaultExperiment,
     pub capabilities: Capabilities,
+    /// The model's own log categories, declared beside the exporter's
+    /// (`logStatusError`, ..., `logCalls`): see [`Model::drain_log`].
+    pub log_categories: &'static [ModelLogCategory],
     /// HTML fragment for `documentation/index.html`: what the model is, its
     /// equations, assumptions and limits. The variable table is generated.
     pub documentation_html: &'static str,
@@ -236,6 +250,16 @@ impl ModelSpec {
                 }
             }
         }
+        for (j, category) in self.log_categories.iter().enumerate() {
+            let taken = LogCategory::from_name(category.name).is_some()
+                || self.log_categories[..j].iter().any(|c| c.name == category.name);
+            if taken || j >= MAX_MODEL_LOG_CATEGORIES {
+                return Err(format!(
+                    "{}: log category {} is declared twice, is the exporter's, or is past the {MAX_MODEL_LOG_CATEGORIES} allowed",
+                    self.name, category.name
+                ));
+            }
+        }
         let values = Values::from_start_values(self.variables);
         (self.create)().validate(&values).map_err(|e| format!("{}: start values rejected: {e}", self.name))
     }
@@ -282,9 +306,20 @@ mod tests {
             provenance: &PROVENANCE,
             default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
             capabilities: crate::model::Capabilities::ALL,
+            log_categories: &[],
             documentation_html: "",
             create: || Box::new(Inert),
         }
+    }
+
+    #[test]
+    fn a_model_declares_its_own_log_categories_once_and_none_of_the_exporters() {
+        const SAMPLES: ModelLogCategory = ModelLogCategory { name: "logSamples", description: "" };
+        const CALLS: ModelLogCategory = ModelLogCategory { name: "logCalls", description: "" };
+        let with = |log_categories| ModelSpec { log_categories, ..spec(Good::VARIABLES) };
+        with(&[SAMPLES]).check_declaration().unwrap();
+        assert!(with(&[SAMPLES, SAMPLES]).check_declaration().unwrap_err().contains("logSamples"));
+        assert!(with(&[CALLS]).check_declaration().unwrap_err().contains("the exporter's"));
     }
 
     #[test]

@@ -186,6 +186,7 @@ mod tests {
             provenance: &PROVENANCE,
             default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
             capabilities: crate::model::Capabilities::ALL,
+            log_categories: &[],
             documentation_html: "",
             create: || Box::new(Inert),
         };

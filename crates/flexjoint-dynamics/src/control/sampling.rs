@@ -57,6 +57,11 @@ impl SampleClock {
 
     /// Whether no sample has been taken for good yet (the first instant,
     /// t0, is still open), so there is no earlier sample to hold.
+    /// The first sample instant not yet sampled for good.
+    pub fn next_instant(&self) -> f64 {
+        self.instant(self.next_index)
+    }
+
     pub fn before_first_sample(&self) -> bool {
         self.next_index == 0
     }

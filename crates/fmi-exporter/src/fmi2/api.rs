@@ -208,7 +208,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let name = text(instanceName).unwrap_or_default();
         let c_name = CString::new(name.clone()).unwrap_or_default();
         let refuse = |message: String| {
-            logger.send(&c_name, fmi2Error, crate::logging::LogCategory::Error, &format!("fmi2Instantiate: {message}"));
+            logger.send(
+                &c_name,
+                fmi2Error,
+                crate::logging::LogCategory::Error.name(),
+                &format!("fmi2Instantiate: {message}"),
+            );
             None
         };
         if name.is_empty() {

@@ -37,9 +37,9 @@ pub struct Logger {
 
 impl Logger {
     /// Sends one message, always through a `"%s"` format.
-    pub fn send(&self, instance_name: &CString, status: fmi2Status, category: LogCategory, message: &str) {
+    pub fn send(&self, instance_name: &CString, status: fmi2Status, category: &str, message: &str) {
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        let category = CString::new(category.name()).unwrap_or_default();
+        let category = CString::new(category).unwrap_or_default();
         let format = c"%s";
         // SAFETY: the host promised a valid logger for the instance's life;
         // every string passed is a live, NUL-terminated CString.
@@ -179,13 +179,13 @@ fn computed_value_references(spec: &ModelSpec) -> Box<[fmi2ValueReference]> {
 
 impl Instance {
     pub fn new(spec: &'static ModelSpec, guid: String, name: CString, logger: Logger, logging_on: bool) -> Self {
-        Self {
+        let mut instance = Self {
             magic: INSTANCE_MAGIC,
             spec,
             guid,
             name,
             logger,
-            filter: LogFilter::at_instantiation(logging_on),
+            filter: LogFilter::at_instantiation(logging_on, spec.log_categories.len()),
             state: InstanceState::Instantiated,
             time: 0.0,
             last_successful_time: 0.0,
@@ -197,7 +197,9 @@ impl Instance {
             non_finite: None,
             model: (spec.create)(),
             fmu_states: Vec::new(),
-        }
+        };
+        instance.model.set_logging(instance.filter.model_mask());
+        instance
     }
 
     pub fn time(&self) -> f64 {
@@ -206,7 +208,7 @@ impl Instance {
 
     pub fn log(&self, status: fmi2Status, category: LogCategory, message: &str) {
         if self.filter.enabled(category) {
-            self.logger.send(&self.name, status, category, message);
+            self.logger.send(&self.name, status, category.name(), message);
         }
     }
 
@@ -256,25 +258,41 @@ impl Instance {
     }
 
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> fmi2Status {
-        if categories.is_empty() {
-            self.filter.set_all(logging_on);
-            return fmi2Status::fmi2OK;
-        }
         let mut filter = self.filter;
+        if categories.is_empty() {
+            filter.set_all(logging_on);
+        }
         for name in categories {
-            match LogCategory::from_name(name) {
-                Some(category) => filter.set(category, logging_on),
-                None => {
-                    let known: Vec<_> = LogCategory::ALL.iter().map(|c| c.name()).collect();
-                    return self.error(
-                        Function::SetDebugLogging,
-                        &format!("unknown log category \"{name}\" (declared: {})", known.join(", ")),
-                    );
-                }
+            if let Some(category) = LogCategory::from_name(name) {
+                filter.set(category, logging_on);
+            } else if let Some(j) = self.spec.log_categories.iter().position(|c| c.name == *name) {
+                filter.set_model(j, logging_on);
+            } else {
+                let exporters = LogCategory::ALL.iter().map(|c| c.name());
+                let known: Vec<_> = exporters.chain(self.spec.log_categories.iter().map(|c| c.name)).collect();
+                return self.error(
+                    Function::SetDebugLogging,
+                    &format!("unknown log category \"{name}\" (declared: {})", known.join(", ")),
+                );
             }
         }
         self.filter = filter;
+        self.model.set_logging(filter.model_mask());
         fmi2Status::fmi2OK
+    }
+
+    /// Passes the model's own messages to the host's logger, if any of its
+    /// categories is on (they are debug messages: status fmi2OK).
+    fn forward_model_log(&mut self) {
+        if self.filter.model_mask() == 0 {
+            return;
+        }
+        let (logger, name, categories) = (self.logger, &self.name, self.spec.log_categories);
+        self.model.drain_log(&mut |j, message| {
+            if let Some(category) = categories.get(j) {
+                logger.send(name, fmi2Status::fmi2OK, category.name, message);
+            }
+        });
     }
 
     pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> fmi2Status {
@@ -312,6 +330,7 @@ impl Instance {
         }
         self.spec.start_state_outputs(&mut self.values);
         self.model.initialize(&mut self.values, self.time);
+        self.forward_model_log();
         self.outputs_stale = true;
         self.state = InstanceState::StepComplete;
         fmi2Status::fmi2OK
@@ -331,6 +350,7 @@ impl Instance {
         self.stop_time = None;
         self.values = Values::from_start_values(self.spec.variables);
         self.model = (self.spec.create)();
+        self.model.set_logging(self.filter.model_mask());
         self.outputs_stale = true;
         self.non_finite = None;
         fmi2Status::fmi2OK
@@ -379,6 +399,7 @@ impl Instance {
                 self.spec.start_state_outputs(&mut self.values);
             }
             self.model.update_outputs(&mut self.values, self.time);
+            self.forward_model_log();
             self.outputs_stale = false;
             self.non_finite = self.first_non_finite();
         }
@@ -574,6 +595,7 @@ impl Instance {
         let outcome = match self.non_finite {
             Some(vr) => Err(self.non_finite_reason(vr)),
             None => self.model.do_step(&mut self.values, current_communication_point, step).and_then(|()| {
+                self.forward_model_log();
                 // What the step computed must be finite too.
                 self.first_non_finite().map_or(Ok(()), |vr| Err(self.non_finite_reason(vr)))
             }),
@@ -721,6 +743,7 @@ impl Instance {
                 self.values.as_mut_slice().copy_from_slice(&snapshot.values);
                 self.non_finite = self.first_non_finite();
                 self.model = model;
+                self.model.set_logging(self.filter.model_mask());
                 fmi2Status::fmi2OK
             }
             Err(message) => self.error(function, &format!("{message}; the instance was left as it was")),

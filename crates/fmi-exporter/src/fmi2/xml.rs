@@ -197,11 +197,9 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
     }
 
     put(&mut writer, Event::Start(BytesStart::new("LogCategories")));
-    for category in LogCategory::ALL {
-        put(
-            &mut writer,
-            Event::Empty(element("Category", &[("name", category.name()), ("description", category.description())])),
-        );
+    let exporters = LogCategory::ALL.iter().map(|c| (c.name(), c.description()));
+    for (name, description) in exporters.chain(spec.log_categories.iter().map(|c| (c.name, c.description))) {
+        put(&mut writer, Event::Empty(element("Category", &[("name", name), ("description", description)])));
     }
     put(&mut writer, Event::End(BytesEnd::new("LogCategories")));
 
@@ -281,6 +279,7 @@ mod tests {
             provenance: &PROVENANCE,
             default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
             capabilities: crate::Capabilities::ALL,
+            log_categories: &[],
             documentation_html: "",
             create: || Box::new(Inert),
         };
