@@ -18,6 +18,7 @@ use super::instance::{BooleanValue, HostValue, INSTANCE_MAGIC, Instance, Integer
 use super::state::Function;
 use super::types::*;
 use super::xml;
+use crate::ModelSpec;
 use crate::variables::format_number;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -129,12 +130,23 @@ fn real_text(value: f64) -> String {
     format_number(value)
 }
 
-/// The GUID of every registered model, in registry order. Computed once per
-/// process (a hash of each model description) and never changed after, so
-/// instantiation does not render and hash the XML each time.
-fn registry_guids() -> &'static [String] {
-    static GUIDS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
-    GUIDS.get_or_init(|| crate::registry::models().iter().map(|spec| xml::guid(spec)).collect())
+/// The GUID of the `index`-th registered model. Each is worked out (the
+/// model description rendered and hashed, a few tens of microseconds) the
+/// first time it is needed and kept for the life of the process, so an
+/// instantiation renders only the descriptions it has to compare with.
+fn registered_guid(index: usize) -> &'static str {
+    type Guids = Box<[std::sync::OnceLock<String>]>;
+    static GUIDS: std::sync::OnceLock<Guids> = std::sync::OnceLock::new();
+    let models = crate::registry::models();
+    let guids = GUIDS.get_or_init(|| models.iter().map(|_| std::sync::OnceLock::new()).collect());
+    guids[index].get_or_init(|| xml::guid(models[index]))
+}
+
+/// The registered model whose GUID is `guid`, computing GUIDs in registry
+/// order only until it is found.
+fn model_with_guid(guid: &str) -> Option<&'static ModelSpec> {
+    let models = crate::registry::models();
+    (0..models.len()).find(|&index| registered_guid(index) == guid).map(|index| models[index])
 }
 
 /// A slice from a C array; `None` if it is NULL while `n > 0`.
@@ -227,13 +239,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let Some(guid) = text(fmuGUID) else {
             return refuse("fmuGUID is NULL".into());
         };
-        let Some(spec) =
-            crate::registry::models().iter().copied().zip(registry_guids()).find(|(_, g)| **g == guid).map(|(s, _)| s)
-        else {
-            let known: Vec<String> = crate::registry::models()
-                .iter()
-                .zip(registry_guids())
-                .map(|(s, g)| format!("{} {g}", s.name))
+        let Some(spec) = model_with_guid(&guid) else {
+            let known: Vec<String> = (crate::registry::models().iter().enumerate())
+                .map(|(index, s)| format!("{} {}", s.name, registered_guid(index)))
                 .collect();
             return refuse(format!(
                 "GUID {guid} belongs to no model of this binary (known: {}); the FMU's modelDescription.xml does not match its binary",

@@ -393,6 +393,7 @@ impl Instance {
         self.error(function, &message)
     }
 
+    #[inline]
     fn refresh_outputs(&mut self) {
         if self.outputs_stale {
             if self.state == InstanceState::InitializationMode {
