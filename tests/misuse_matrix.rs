@@ -1229,12 +1229,17 @@ fn check_row(row: &Row) {
 #[test]
 fn every_row_of_the_misuse_matrix() {
     let rows = read_rows();
-    // Anything allocated once per process (by std, and the library's table
-    // of GUIDs on the first fmi2Instantiate) happens here first.
+    // Anything allocated once per process (by std, and each model's GUID,
+    // worked out on the first fmi2Instantiate that needs it) happens here
+    // first: one instantiation of every model.
     check_row(&rows[0]);
-    let first_instantiation =
-        rows.iter().find(|row| row.function == "fmi2Instantiate").expect("an fmi2Instantiate row");
-    check_row(first_instantiation);
+    for model in fmi_exporter::registry::models() {
+        let first_instantiation = rows
+            .iter()
+            .find(|row| row.function == "fmi2Instantiate" && row.model == model.name)
+            .expect("an fmi2Instantiate row of every model");
+        check_row(first_instantiation);
+    }
     let mut leaks = Vec::new();
     for row in &rows {
         let before = live_allocations();
