@@ -1024,11 +1024,11 @@ fn random_call_sequences_match_the_reference_model() {
     };
     let config =
         Config { cases: cases.unwrap_or(DEFAULT_CASES), rng_seed, failure_persistence: None, ..Config::default() };
-    // Warm up what is allocated once per process (by std, and the library's
-    // table of GUIDs on the first fmi2Instantiate) outside the leak check.
-    {
+    // Warm up what is allocated once per process (by std, and each model's
+    // GUID on its first fmi2Instantiate) outside the leak check.
+    for model in 0..fmi_exporter::registry::models().len() {
         let mut world = World::new();
-        run_op(&mut world, &Op::Instantiate { slot: 0, model: 0, variant: 0 });
+        run_op(&mut world, &Op::Instantiate { slot: 0, model, variant: 0 });
         world.free_slot(0);
     }
     SEQUENCES.store(0, Ordering::Relaxed);
