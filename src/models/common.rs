@@ -98,6 +98,26 @@ pub fn reference_sample([xd, dxd, d2xd, d3xd, d4xd]: [f64; 5]) -> ReferenceSampl
     ReferenceSample { xd, dxd, d2xd, d3xd, d4xd }
 }
 
+/// The value-reference lists both controllers read, for the `Var` enum in
+/// scope: each controller declares the shared variables (measured state,
+/// reference, plant model) under the same enum names, so the lists are
+/// written once, here.
+macro_rules! shared_controller_ids {
+    () => {
+        const MEASURED_STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
+        const REFERENCE: [Var; 5] = [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd];
+        const MODEL: PlantParameters<Var> = PlantParameters {
+            m: Var::M,
+            l: Var::L,
+            g: Var::G,
+            link_inertia: Var::I,
+            motor_inertia: Var::J,
+            stiffness: Var::Stiffness,
+        };
+    };
+}
+pub(crate) use shared_controller_ids;
+
 /// What distinguishes one controller FMU from another: how it reads its
 /// law from the value store and writes the law's outputs back.
 pub trait ControlLawFmu: Send + 'static {

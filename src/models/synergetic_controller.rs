@@ -60,16 +60,7 @@ pub static SPEC: ModelSpec = ModelSpec {
 /// The synergetic law as a controller FMU.
 struct Synergetic;
 
-const MEASURED_STATE: [Var; 4] = [Var::Q1, Var::Dq1, Var::Q2, Var::Dq2];
-const REFERENCE: [Var; 5] = [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd];
-const MODEL: PlantParameters<Var> = PlantParameters {
-    m: Var::M,
-    l: Var::L,
-    g: Var::G,
-    link_inertia: Var::I,
-    motor_inertia: Var::J,
-    stiffness: Var::Stiffness,
-};
+shared_controller_ids!();
 
 fn controller(values: &Values) -> SynergeticController {
     let [k, t1, t2, t3] = values.read([Var::K, Var::T1, Var::T2, Var::T3]);
