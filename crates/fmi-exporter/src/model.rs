@@ -265,10 +265,10 @@ impl ModelSpec {
     }
 }
 
+/// A minimal model declaration for the exporter's own unit tests.
 #[cfg(test)]
-mod tests {
+pub(crate) mod test_support {
     use super::*;
-    use crate::declare_variables;
 
     struct Inert;
     impl Model for Inert {
@@ -276,6 +276,31 @@ mod tests {
             Ok(())
         }
     }
+
+    const PROVENANCE: Provenance = crate::provenance!(tool = "test", copyright = "");
+
+    /// A model "M" with `variables`, every capability and a model that does nothing.
+    pub fn spec(variables: &'static [Variable]) -> ModelSpec {
+        ModelSpec {
+            name: "M",
+            description: "",
+            variables,
+            units: &[],
+            provenance: &PROVENANCE,
+            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            capabilities: Capabilities::ALL,
+            log_categories: &[],
+            documentation_html: "",
+            create: || Box::new(Inert),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_support::spec;
+    use super::*;
+    use crate::declare_variables;
 
     declare_variables! {
         enum Good {
@@ -292,23 +317,6 @@ mod tests {
     declare_variables! {
         enum Missing {
             X = Variable::real("x", "a state").state_output("nothing"),
-        }
-    }
-
-    const PROVENANCE: Provenance = crate::provenance!(tool = "test", copyright = "");
-
-    fn spec(variables: &'static [Variable]) -> ModelSpec {
-        ModelSpec {
-            name: "M",
-            description: "",
-            variables,
-            units: &[],
-            provenance: &PROVENANCE,
-            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
-            capabilities: crate::model::Capabilities::ALL,
-            log_categories: &[],
-            documentation_html: "",
-            create: || Box::new(Inert),
         }
     }
 

@@ -171,25 +171,7 @@ mod tests {
         pe[0x3c] = 0x80;
         pe[0x80..0x84].copy_from_slice(b"PE\0\0");
         pe[0x84..0x86].copy_from_slice(&0x8664u16.to_le_bytes());
-        struct Inert;
-        impl crate::Model for Inert {
-            fn do_step(&mut self, _: &mut crate::Values, _: f64, _: f64) -> Result<(), String> {
-                Ok(())
-            }
-        }
-        static PROVENANCE: crate::Provenance = crate::provenance!(tool = "test", copyright = "");
-        let spec = &ModelSpec {
-            name: "M",
-            description: "",
-            variables: &[],
-            units: &[],
-            provenance: &PROVENANCE,
-            default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
-            capabilities: crate::model::Capabilities::ALL,
-            log_categories: &[],
-            documentation_html: "",
-            create: || Box::new(Inert),
-        };
+        let spec = &crate::model::test_support::spec(&[]);
         let destination = std::env::temp_dir().join(format!("wrong-folder-{}.fmu", std::process::id()));
         let time = GenerationTime::from_unix_seconds(1_798_000_000);
         let error = write_fmu(spec, &[Binary { platform: "linux64", library: &pe }], &destination, &time).unwrap_err();

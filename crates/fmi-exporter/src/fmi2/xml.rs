@@ -264,25 +264,7 @@ mod tests {
 
     #[test]
     fn the_model_declares_its_capabilities() {
-        struct Inert;
-        impl crate::Model for Inert {
-            fn do_step(&mut self, _: &mut crate::Values, _: f64, _: f64) -> Result<(), String> {
-                Ok(())
-            }
-        }
-        static PROVENANCE: crate::Provenance = crate::provenance!(tool = "test", copyright = "");
-        let mut spec = ModelSpec {
-            name: "M",
-            description: "",
-            variables: &[],
-            units: &[],
-            provenance: &PROVENANCE,
-            default_experiment: crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
-            capabilities: crate::Capabilities::ALL,
-            log_categories: &[],
-            documentation_html: "",
-            create: || Box::new(Inert),
-        };
+        let mut spec = crate::model::test_support::spec(&[]);
         let all = model_description(&spec);
         assert!(all.contains(" canHandleVariableCommunicationStepSize=\"true\""), "{all}");
         assert!(all.contains(" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\""), "{all}");
