@@ -153,6 +153,8 @@ pub trait Model: Send {
     /// output is computed at most once per set of inputs. The state
     /// derivatives are not meant here: after a step or a new input the
     /// exporter calls `update_outputs` for them only when one is read.
+    /// Asked once of every model made (at instantiation, reset and restore),
+    /// so the answer must not change.
     fn outputs_current_after_step(&self) -> bool {
         false
     }

@@ -44,6 +44,7 @@ pub fn kind_bit(kind: Type) -> u32 {
 pub const PARAMETER: u32 = 1 << 15;
 pub const INPUT: u32 = 1 << 16;
 pub const DERIVATIVE: u32 = 1 << 17;
+const FLAGS: u32 = PARAMETER | INPUT | DERIVATIVE;
 
 /// The checks of one variable.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,11 +80,6 @@ impl Access {
         Access { low: low.max(f64::MIN), high: high.min(f64::MAX), bits }
     }
 
-    /// The table of a model's variables, by value reference.
-    pub fn table(spec: &ModelSpec) -> Box<[Access]> {
-        spec.variables.iter().map(Access::of).collect()
-    }
-
     /// Whether the variable is of type `kind`.
     #[inline]
     pub fn is_of(&self, kind: Type) -> bool {
@@ -100,7 +96,7 @@ impl Access {
     /// [`PARAMETER`], [`INPUT`] and [`DERIVATIVE`], as they apply.
     #[inline]
     pub fn flags(&self) -> u32 {
-        self.bits & (PARAMETER | INPUT | DERIVATIVE)
+        self.bits & FLAGS
     }
 
     /// [`Variable::check`] without the message: finite, in range, and a
@@ -108,13 +104,56 @@ impl Access {
     /// matched, a constant in the generic setters).
     #[inline]
     pub fn admits(&self, value: f64, kind: Type) -> bool {
-        self.low <= value
-            && value <= self.high
-            && match kind {
+        (self.low <= value)
+            & (value <= self.high)
+            & match kind {
                 Type::Real => true,
                 Type::Integer => value.fract() == 0.0,
                 Type::Boolean => value == 0.0 || value == 1.0,
             }
+    }
+}
+
+/// The checks of all of a model's variables, by value reference; what a
+/// getter or setter runs over the host's whole array of value references
+/// before it touches anything. Both checks run every value through the same
+/// few instructions with no branch but the one on the table's length, and
+/// decide once at the end: a refusal then goes back to the declaration to
+/// find which value was wrong and why.
+pub struct AccessTable(Box<[Access]>);
+
+impl AccessTable {
+    pub fn of(spec: &ModelSpec) -> Self {
+        AccessTable(spec.variables.iter().map(Access::of).collect())
+    }
+
+    /// The union of the [`Access::flags`] of `vrs` if every one of them is a
+    /// variable of type `kind`; `None` if one is not.
+    #[inline(always)]
+    pub fn readable(&self, vrs: &[u32], kind: Type) -> Option<u32> {
+        let (mut all, mut any) = (u32::MAX, 0);
+        for &vr in vrs {
+            let bits = self.0.get(vr as usize)?.bits;
+            all &= bits;
+            any |= bits;
+        }
+        (all & kind_bit(kind) != 0).then_some(any & FLAGS)
+    }
+
+    /// The union of the [`Access::flags`] of `vrs` if a host may set every
+    /// one of them to the value beside it (`values`, as stored) with a
+    /// setter of type `kind` in `state` (`wanted` is `state_bit(state) |
+    /// kind_bit(kind)`); `None` if it may not set one of them.
+    #[inline(always)]
+    pub fn settable(&self, vrs: &[u32], values: impl Iterator<Item = f64>, wanted: u32, kind: Type) -> Option<u32> {
+        let (mut all, mut any, mut admitted) = (u32::MAX, 0, true);
+        for (&vr, value) in vrs.iter().zip(values) {
+            let access = self.0.get(vr as usize)?;
+            all &= access.bits;
+            any |= access.bits;
+            admitted &= access.admits(value, kind);
+        }
+        (all & wanted == wanted && admitted).then_some(any & FLAGS)
     }
 }
 

@@ -8,7 +8,8 @@
 //! integration fails returns `fmi2Discard` and enters `StepFailed` with the
 //! state as it was at the start of the step.
 
-use super::access::{self, Access};
+use super::access::{self, AccessTable};
+use super::computed::ComputedValues;
 use super::state::{Function, InstanceState};
 use super::types::*;
 use crate::logging::{LogCategory, LogFilter};
@@ -16,7 +17,6 @@ use crate::model::{Interface, Model, ModelSpec, Values};
 use crate::snapshot::{self, InstanceSnapshot};
 use crate::variables::{Causality, Dependencies, Initial, Type, Variability, Variable, format_number};
 use std::ffi::{CString, c_char, c_void};
-use std::ops::Range;
 
 mod model_exchange;
 pub use model_exchange::DiscreteStatesUpdate;
@@ -113,22 +113,10 @@ pub struct Instance {
     stop_time: Option<f64>,
     values: Values,
     /// What the getters and setters check, by value reference.
-    access: Box<[Access]>,
-    /// The value references of the values the model computes (outputs and
-    /// locals) but the state derivatives: the only ones a step changes and
-    /// the only ones that can be non-finite (inputs and parameters are
-    /// checked when set); what must be finite for anything to be read or a
-    /// step to be taken. As runs of consecutive references (usually one),
-    /// which copy and scan as slices. A derivative
-    /// that is not finite (a state or input so large that the model's
-    /// right-hand side overflows) refuses only a read of itself: the state
-    /// it belongs to is still valid, and a step from it fails on its own.
-    checked_computed: Box<[Range<usize>]>,
-    /// The computed values at the start of the current step, in the order
-    /// of `checked_computed`, to put back if the step is discarded
-    /// (allocated once, so stepping allocates nothing; the derivatives are
-    /// computed again from what is put back).
-    computed_before_step: Box<[f64]>,
+    access: AccessTable,
+    /// The values the model computes: what must be finite, and what a
+    /// discarded step puts back.
+    computed: ComputedValues,
     /// Outputs that depend on inputs or time (and the state derivatives)
     /// must be recomputed before the next read.
     outputs_stale: bool,
@@ -147,6 +135,9 @@ pub struct Instance {
     /// read and no step is taken.
     non_finite: Option<fmi2ValueReference>,
     model: Box<dyn Model>,
+    /// The model's [`Model::outputs_current_after_step`], asked once per
+    /// model made.
+    outputs_current_after_step: bool,
     /// The FMU states this instance handed out and the host has not freed;
     /// those left are freed with the instance. Boxed: the address of each
     /// box is the host's handle and must not move when the vector grows.
@@ -220,21 +211,6 @@ impl HostValue for BooleanValue {
 
 /// The value references of the variables a model computes: every one a
 /// host cannot set (outputs and locals) but the state derivatives.
-fn computed_value_references(spec: &ModelSpec) -> Box<[Range<usize>]> {
-    let mut runs: Vec<Range<usize>> = Vec::new();
-    let computed = spec
-        .variables
-        .iter()
-        .filter(|v| !matches!(v.causality, Causality::Input | Causality::Parameter) && v.derivative_of.is_none());
-    for vr in computed.map(|v| v.value_reference as usize) {
-        match runs.last_mut() {
-            Some(run) if run.end == vr => run.end += 1,
-            _ => runs.push(vr..vr + 1),
-        }
-    }
-    runs.into()
-}
-
 /// A new model in its initial state, told which interface it serves.
 fn fresh_model(spec: &ModelSpec, interface: Interface) -> Box<dyn Model> {
     let mut model = (spec.create)();
@@ -271,19 +247,25 @@ impl Instance {
             last_successful_time: 0.0,
             stop_time: None,
             values: Values::from_start_values(spec.variables),
-            access: Access::table(spec),
-            checked_computed: computed_value_references(spec),
-            computed_before_step: vec![0.0; computed_value_references(spec).iter().map(ExactSizeIterator::len).sum()]
-                .into(),
+            access: AccessTable::of(spec),
+            computed: ComputedValues::of(spec),
             outputs_stale: true,
             derivatives_stale: true,
             inputs_feed_through: spec.variables.iter().any(|v| v.dependencies == Dependencies::AllInputs),
             non_finite: None,
             model: fresh_model(spec, interface),
+            outputs_current_after_step: false,
             fmu_states: Vec::new(),
         };
-        instance.model.set_logging(instance.filter.model_mask());
+        instance.install(fresh_model(spec, interface));
         instance
+    }
+
+    /// Makes `model` (fresh, or restored from an FMU state) the instance's.
+    fn install(&mut self, model: Box<dyn Model>) {
+        self.model = model;
+        self.model.set_logging(self.filter.model_mask());
+        self.outputs_current_after_step = self.model.outputs_current_after_step();
     }
 
     pub fn time(&self) -> f64 {
@@ -463,8 +445,7 @@ impl Instance {
         self.last_successful_time = 0.0;
         self.stop_time = None;
         self.values = Values::from_start_values(self.spec.variables);
-        self.model = fresh_model(self.spec, self.interface);
-        self.model.set_logging(self.filter.model_mask());
+        self.install(fresh_model(self.spec, self.interface));
         self.outputs_stale = true;
         self.non_finite = None;
         fmi2Status::fmi2OK
@@ -553,13 +534,9 @@ impl Instance {
         out: &mut [T::C],
     ) -> fmi2Status {
         // All references are checked before anything is written.
-        let mut flags = 0;
-        for &vr in vrs {
-            match self.access.get(vr as usize) {
-                Some(access) if access.is_of(T::KIND) => flags |= access.flags(),
-                _ => return self.lookup(function, vr, T::KIND).err().unwrap_or(fmi2Status::fmi2Error),
-            }
-        }
+        let Some(flags) = self.access.readable(vrs, T::KIND) else {
+            return self.refuse_get(function, vrs, T::KIND);
+        };
         // The state derivatives are computed only when one is asked for.
         let derivative_asked = flags & access::DERIVATIVE != 0;
         if !vrs.is_empty() && (self.outputs_stale || (derivative_asked && self.derivatives_stale)) {
@@ -574,7 +551,7 @@ impl Instance {
         }
         let values = self.values.as_slice();
         // A state derivative is checked only when asked for (see
-        // `checked_computed`); every other value is finite here.
+        // `ComputedValues`); every other value is finite here.
         if derivative_asked && let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
             return self.refuse_non_finite(function, vr);
         }
@@ -584,22 +561,20 @@ impl Instance {
         fmi2Status::fmi2OK
     }
 
+    /// Why [`AccessTable::readable`] refused `vrs`: the first of them that
+    /// is no variable of type `kind`.
+    #[cold]
+    #[inline(never)]
+    fn refuse_get(&self, function: Function, vrs: &[fmi2ValueReference], kind: Type) -> fmi2Status {
+        vrs.iter().find_map(|&vr| self.lookup(function, vr, kind).err()).unwrap_or(fmi2Status::fmi2Error)
+    }
+
     /// The first variable in the store that is not finite, if any. Inputs
     /// and parameters are checked when set, so this finds a computed output
     /// that the model could not compute (absurd inputs or parameters).
     #[inline]
     fn first_non_finite(&self) -> Option<fmi2ValueReference> {
-        let values = self.values.as_slice();
-        for run in &self.checked_computed {
-            let run_values = &values[run.clone()];
-            // One test per run in the common case (all finite): 0 x is ±0
-            // for a finite x and NaN otherwise, and any NaN makes the sum NaN.
-            if run_values.iter().fold(0.0, |sum, &value| sum + value * 0.0) != 0.0 {
-                let offset = run_values.iter().position(|value| !value.is_finite()).unwrap_or(0);
-                return Some((run.start + offset) as fmi2ValueReference);
-            }
-        }
-        None
+        self.computed.first_non_finite(self.values.as_slice())
     }
 
     /// Why `vr` could not be computed: its value and what it was computed
@@ -759,22 +734,31 @@ impl Instance {
         fmi2Status::fmi2OK
     }
 
-    /// Why the value `value` for `vr` is refused: the checks of
-    /// [`Self::set`] in full, on the declaration, for the message.
+    /// Why [`AccessTable::settable`] refused `incoming` for `vrs`: the
+    /// checks of [`Self::set`] in full, on the declarations, up to the
+    /// first value that fails one, for the message.
     #[cold]
     #[inline(never)]
-    fn refuse_set(&self, function: Function, vr: fmi2ValueReference, value: f64, kind: Type) -> fmi2Status {
-        let variable = match self.lookup(function, vr, kind) {
-            Ok(variable) => variable,
-            Err(status) => return status,
-        };
-        if !access::settable_in(variable, self.state) {
-            return self.refuse_setting(function, variable);
+    fn refuse_set<T: HostValue>(
+        &self,
+        function: Function,
+        vrs: &[fmi2ValueReference],
+        incoming: &[T::C],
+    ) -> fmi2Status {
+        for (&vr, &value) in vrs.iter().zip(incoming) {
+            let value = T::to_store(value);
+            let variable = match self.lookup(function, vr, T::KIND) {
+                Ok(variable) => variable,
+                Err(status) => return status,
+            };
+            if !access::settable_in(variable, self.state) {
+                return self.refuse_setting(function, variable);
+            }
+            if let Err(reason) = variable.check(value) {
+                return self.error(function, &format!("{reason}; the value was not applied"));
+            }
         }
-        match variable.check(value) {
-            Err(reason) => self.error(function, &format!("{reason}; the value was not applied")),
-            Ok(()) => self.error(function, &format!("{} = {} was refused", variable.name, format_number(value))),
-        }
+        self.error(function, "the values were refused")
     }
 
     #[cold]
@@ -807,16 +791,12 @@ impl Instance {
         incoming: &[T::C],
     ) -> fmi2Status {
         let wanted = access::state_bit(self.state) | access::kind_bit(T::KIND);
-        let mut flags = 0;
         // Every value is checked before any is stored: a refused call
         // changes nothing.
-        for (&vr, &value) in vrs.iter().zip(incoming) {
-            let value = T::to_store(value);
-            match self.access.get(vr as usize) {
-                Some(access) if access.permits(wanted) && access.admits(value, T::KIND) => flags |= access.flags(),
-                _ => return self.refuse_set(function, vr, value, T::KIND),
-            }
-        }
+        let as_stored = incoming.iter().map(|&value| T::to_store(value));
+        let Some(flags) = self.access.settable(vrs, as_stored, wanted, T::KIND) else {
+            return self.refuse_set::<T>(function, vrs, incoming);
+        };
         let (parameter_changed, input_set) = (flags & access::PARAMETER != 0, flags & access::INPUT != 0);
         // Parameters set after initialization are checked together at once;
         // before that, only when initialization mode is left.
@@ -862,11 +842,7 @@ impl Instance {
         if self.outputs_stale {
             self.compute_outputs();
         }
-        let mut kept = 0;
-        for run in &self.checked_computed {
-            self.computed_before_step[kept..kept + run.len()].copy_from_slice(&self.values.as_slice()[run.clone()]);
-            kept += run.len();
-        }
+        self.computed.keep(self.values.as_slice());
         let outcome = match self.non_finite {
             Some(vr) => Err(self.non_finite_reason(vr)),
             None => self.model.do_step(&mut self.values, current_communication_point, step).and_then(|()| {
@@ -881,7 +857,7 @@ impl Instance {
                 self.last_successful_time = self.time;
                 // The store was just found finite.
                 self.non_finite = None;
-                self.outputs_stale = !self.model.outputs_current_after_step();
+                self.outputs_stale = !self.outputs_current_after_step;
                 self.derivatives_changed();
                 fmi2Status::fmi2OK
             }
@@ -930,12 +906,7 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn discard_step(&mut self, from: f64, step: f64, reason: &str) -> fmi2Status {
-        let values = self.values.as_mut_slice();
-        let mut kept = 0;
-        for run in &self.checked_computed {
-            values[run.clone()].copy_from_slice(&self.computed_before_step[kept..kept + run.len()]);
-            kept += run.len();
-        }
+        self.computed.put_back(self.values.as_mut_slice());
         self.derivatives_changed();
         self.state = InstanceState::StepFailed;
         self.log(
@@ -1071,8 +1042,7 @@ impl Instance {
                 self.derivatives_changed();
                 self.values.as_mut_slice().copy_from_slice(&snapshot.values);
                 self.non_finite = self.first_non_finite();
-                self.model = model;
-                self.model.set_logging(self.filter.model_mask());
+                self.install(model);
                 fmi2Status::fmi2OK
             }
             Err(message) => self.error(function, &format!("{message}; the instance was left as it was")),

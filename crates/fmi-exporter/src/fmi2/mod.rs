@@ -11,6 +11,7 @@
 
 pub mod access;
 pub mod api;
+pub mod computed;
 pub mod guid;
 pub mod instance;
 pub mod state;
