@@ -16,10 +16,22 @@ pub struct ComputedValues {
     /// The value references, as runs of consecutive ones (usually a single
     /// run), which copy and scan as slices.
     runs: Box<[Range<usize>]>,
-    /// Their values at the start of the current step, run after run
-    /// (allocated once, so stepping allocates nothing).
+    /// Where a single short run can be handled as a fixed window of the
+    /// store: `WINDOW` values from its start, of which the first `len` are
+    /// the run's (copied and scanned with a fixed number of instructions
+    /// and no loop or call, which a step's few computed values otherwise
+    /// cost several times over).
+    window: Option<(usize, usize)>,
+    /// Which lanes of the window are the run's: all bits but the sign, or none.
+    lanes: [u64; WINDOW],
+    /// Their values at the start of the current step, run after run (or the
+    /// whole window), allocated once, so stepping allocates nothing.
     kept: Box<[f64]>,
 }
+
+/// The width of [`ComputedValues::window`].
+const WINDOW: usize = 8;
+const SIGN: u64 = 1 << 63;
 
 impl ComputedValues {
     pub fn of(spec: &ModelSpec) -> Self {
@@ -34,15 +46,21 @@ impl ComputedValues {
                 _ => runs.push(vr..vr + 1),
             }
         }
-        let kept = vec![0.0; runs.iter().map(ExactSizeIterator::len).sum()].into();
-        ComputedValues { runs: runs.into(), kept }
+        let window = match &runs[..] {
+            [run] if run.len() <= WINDOW && run.start + WINDOW <= spec.variables.len() => Some((run.start, run.len())),
+            _ => None,
+        };
+        let kept = vec![0.0; runs.iter().map(ExactSizeIterator::len).sum::<usize>().max(WINDOW)].into();
+        let run_length = window.map_or(0, |(_, len)| len);
+        let lanes = std::array::from_fn(|lane| if lane < run_length { !SIGN } else { 0 });
+        ComputedValues { runs: runs.into(), window, lanes, kept }
     }
 
     /// Keeps the computed values of `values` (before a step).
     #[inline]
     pub fn keep(&mut self, values: &[f64]) {
-        if let [run] = &*self.runs {
-            self.kept.copy_from_slice(&values[run.clone()]);
+        if let Some((start, _)) = self.window {
+            self.kept[..WINDOW].copy_from_slice(&values[start..start + WINDOW]);
             return;
         }
         let mut at = 0;
@@ -64,12 +82,17 @@ impl ComputedValues {
     /// The first computed value of `values` that is not finite, if any.
     #[inline]
     pub fn first_non_finite(&self, values: &[f64]) -> Option<u32> {
-        // One test per run in the common case (all finite): 0 x is ±0 for a
-        // finite x and NaN otherwise, and any NaN makes the sum NaN.
-        let all_finite = |run: &[f64]| run.iter().fold(0.0, |sum, &value| sum + value * 0.0) == 0.0;
-        if let [run] = &*self.runs
-            && all_finite(&values[run.clone()])
-        {
+        // The common case (all finite) in one test: 0 x is ±0 for a finite x
+        // and NaN otherwise; a NaN has bits besides the sign, and any NaN
+        // makes a sum NaN.
+        let all_finite = match self.window {
+            Some((start, _)) => {
+                let window = &values[start..start + WINDOW];
+                (0..WINDOW).fold(0, |bits, i| bits | ((window[i] * 0.0).to_bits() & self.lanes[i])) == 0
+            }
+            None => self.runs.iter().all(|run| values[run.clone()].iter().fold(0.0, |sum, &v| sum + v * 0.0) == 0.0),
+        };
+        if all_finite {
             return None;
         }
         self.runs.iter().find_map(|run| {
@@ -111,5 +134,42 @@ mod tests {
         computed.put_back(&mut values);
         let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&values), bits(&[1.0, f64::NAN, 2.0, 3.0, f64::INFINITY, 4.0]));
+    }
+
+    crate::declare_variables! {
+        enum Short {
+            U = Variable::real("u", "").input(0.0),
+            X = Variable::real("x", "").state_output("x0"),
+            Y = Variable::real("y", "").feedthrough_output(),
+            DerX = Variable::real("der(x)", "").derivative_of("x"),
+            X0 = Variable::real("x0", "").parameter(0.0).fixed(),
+            P1 = Variable::real("p1", "").parameter(0.0),
+            P2 = Variable::real("p2", "").parameter(0.0),
+            P3 = Variable::real("p3", "").parameter(0.0),
+            P4 = Variable::real("p4", "").parameter(0.0),
+        }
+    }
+
+    #[test]
+    fn a_single_short_run_is_handled_as_a_window_that_sees_only_the_run() {
+        let spec = spec(Short::VARIABLES);
+        let mut computed = ComputedValues::of(&spec);
+        assert_eq!(computed.window, Some((Short::X as usize, 2)));
+        let mut values = [0.5, 1.0, 2.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, f64::INFINITY];
+        assert_eq!(computed.first_non_finite(&values), None, "the derivative and the lanes past the run do not count");
+        computed.keep(&values);
+        for (value, name) in [(f64::NAN, "y"), (f64::NEG_INFINITY, "x"), (-0.0, "")] {
+            let mut changed = values;
+            let vr = if name == "x" { Short::X } else { Short::Y } as usize;
+            changed[vr] = value;
+            let found = computed.first_non_finite(&changed).map(|vr| Short::VARIABLES[vr as usize].name);
+            let expected = [Short::X, Short::Y].into_iter().map(Short::name).find(|&n| n == name);
+            assert_eq!(found, expected);
+        }
+        values[Short::X as usize] = 7.0;
+        values[Short::U as usize] = 3.0;
+        values[Short::DerX as usize] = 4.0;
+        computed.put_back(&mut values);
+        assert_eq!(values[..4], [3.0, 1.0, 2.0, 4.0], "only the run is put back");
     }
 }
