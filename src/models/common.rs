@@ -9,7 +9,6 @@ use flexjoint_dynamics::parameter::Parameter;
 use fmi_exporter::snapshot;
 use fmi_exporter::variables::format_number;
 use fmi_exporter::{Interface, Model, ModelLogCategory, Values, Variable, VariableId};
-use std::marker::PhantomData;
 
 // Measured plant state: named like the plant's outputs so that connecting
 // the FMUs is name-to-name.
@@ -122,17 +121,23 @@ pub(crate) use shared_controller_ids;
 /// What distinguishes one controller FMU from another: how it reads its
 /// law from the value store and writes the law's outputs back.
 pub trait ControlLawFmu: Send + 'static {
+    /// The law with its parameters (gains, plant model, limits), as read
+    /// from the value store: made again whenever a parameter changes, not
+    /// at every evaluation.
+    type Law: Send;
+    /// The law the parameters in `values` describe.
+    fn law(values: &Values) -> Self::Law;
     /// The sample period Ts (0 = evaluate at every call).
     fn sample_period(values: &Values) -> f64;
     /// Checks the law's parameters as a whole (gains, model, limits).
     fn validate(values: &Values) -> Result<(), String>;
-    /// Evaluates the law on the current inputs and stores its outputs.
-    fn evaluate(values: &mut Values);
+    /// Evaluates `law` on the current inputs and stores its outputs.
+    fn evaluate(law: &Self::Law, values: &mut Values);
     /// The law's directional derivative at the current inputs: the change
     /// of its outputs along the change `seed` of its inputs and
     /// [`ControlLawFmu::DIFFERENTIABLE_GAINS`], into `tangent` (both by
     /// value reference).
-    fn tangent(values: &Values, seed: &Values, tangent: &mut Values);
+    fn tangent(law: &Self::Law, values: &Values, seed: &Values, tangent: &mut Values);
     /// The gains a host may differentiate the outputs with respect to.
     const DIFFERENTIABLE_GAINS: &'static [u32];
 }
@@ -162,15 +167,17 @@ pub fn input_tangent<V: VariableId>(seed: &Values, state: [V; 4], reference: [V;
 /// at a communication point in co-simulation. Between events the outputs
 /// are held (the first instant, before any event, uses the inputs as they
 /// are). With Ts = 0 the outputs follow the inputs at every read.
-pub struct SampledController<L> {
+pub struct SampledController<L: ControlLawFmu> {
     interface: Interface,
+    /// The law of the current parameters (`Model::parameters_changed`,
+    /// which the exporter calls before anything is evaluated).
+    law: Option<L::Law>,
     clock: SampleClock,
     /// The host set an input at the current communication point.
     inputs_set_here: bool,
     /// The host switched `logSamples` on; the messages not yet handed over.
     log_samples: bool,
     log: Vec<String>,
-    law: PhantomData<L>,
 }
 
 /// The controllers' own log category: when and from which inputs they
@@ -180,15 +187,15 @@ pub const SAMPLED_CONTROLLER_LOG: &[ModelLogCategory] = &[ModelLogCategory {
     description: "Each sample a sampled controller (Ts > 0) takes: its instant and which inputs it used",
 }];
 
-impl<L> SampledController<L> {
+impl<L: ControlLawFmu> SampledController<L> {
     pub fn new() -> Self {
         Self {
             interface: Interface::CoSimulation,
+            law: None,
             clock: SampleClock::new(0.0, 0.0),
             inputs_set_here: false,
             log_samples: false,
             log: Vec::new(),
-            law: PhantomData,
         }
     }
 
@@ -200,6 +207,14 @@ impl<L> SampledController<L> {
 }
 
 impl<L: ControlLawFmu> SampledController<L> {
+    /// Evaluates the law on the inputs in `values`.
+    #[inline]
+    fn evaluate(&self, values: &mut Values) {
+        if let Some(law) = &self.law {
+            L::evaluate(law, values);
+        }
+    }
+
     /// The step of a sampled controller (Ts > 0), out of line so that a
     /// continuous one's step costs only the test.
     #[inline(never)]
@@ -208,7 +223,7 @@ impl<L: ControlLawFmu> SampledController<L> {
         // Every instant sampled in this step (at its start or inside it)
         // sees the same held inputs, so one evaluation serves them all.
         if self.clock.has_instant_before(end) {
-            L::evaluate(values);
+            self.evaluate(values);
             let (first, first_index) = (self.clock.next_instant(), self.clock.parts().2);
             self.clock.pass_instants_before(end);
             let count = self.clock.parts().2 - first_index;
@@ -244,6 +259,10 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         self.inputs_set_here = true;
     }
 
+    fn parameters_changed(&mut self, values: &Values) {
+        self.law = Some(L::law(values));
+    }
+
     fn set_logging(&mut self, enabled: u64) {
         self.log_samples = enabled & 1 != 0;
     }
@@ -261,15 +280,15 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         let clock = &self.clock;
         if clock.is_continuous() {
-            L::evaluate(values);
+            self.evaluate(values);
         } else if self.interface == Interface::ModelExchange {
             // Held between events; before the first one the outputs follow
             // the inputs, as at the first instant in co-simulation.
             if clock.before_first_sample() {
-                L::evaluate(values);
+                self.evaluate(values);
             }
         } else if clock.is_due(time) && (clock.before_first_sample() || self.inputs_set_here) {
-            L::evaluate(values);
+            self.evaluate(values);
             let source = if self.inputs_set_here { "the inputs set at this point" } else { "the start values" };
             self.note(|| {
                 format!(
@@ -289,7 +308,7 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
         }
         let again = self.inputs_set_here && self.clock.sampled_last_at(time);
         if self.clock.is_due(time) || again {
-            L::evaluate(values);
+            self.evaluate(values);
             self.clock.pass_instants_until(time);
             let source = if again { "the inputs set again at this event" } else { "the inputs at this event" };
             self.note(|| format!("sample at t = {} (event mode) from {source}", format_number(time)));
@@ -339,8 +358,8 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
                 Interface::CoSimulation => self.clock.is_due(time),
                 Interface::ModelExchange => self.clock.before_first_sample(),
             };
-        if follows_inputs {
-            L::tangent(values, seed, tangent);
+        if follows_inputs && let Some(law) = &self.law {
+            L::tangent(law, values, seed, tangent);
         }
         Ok(())
     }

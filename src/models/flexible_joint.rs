@@ -81,7 +81,7 @@ pub static SPEC: ModelSpec = ModelSpec {
     capabilities: fmi_exporter::Capabilities::ALL,
     log_categories: &[],
     documentation_html: include_str!("flexible_joint.html"),
-    create: || Box::new(FlexibleJointModel::default()),
+    create: || Box::new(FlexibleJointModel::new()),
 };
 
 /// The plant's state is in the outputs q1..dq2 (which the exporter starts
@@ -89,13 +89,28 @@ pub static SPEC: ModelSpec = ModelSpec {
 /// nothing else; with one, it holds the error-controlled integrator's memory
 /// (step-size proposal, last internal step) and what the last step was
 /// computed with, to tell whether the next may continue it.
-#[derive(Default)]
 struct FlexibleJointModel {
     /// The host's relative tolerance, if it set one.
     tolerance: Option<f64>,
     memory: Memory,
     /// tau, tau_ext and the plant's parameters of the last step, if any.
     last_inputs: Option<StepInputs>,
+    /// The plant and the RK4 integrator of the current parameters
+    /// (`parameters_changed`, which the exporter calls before any step).
+    plant: FlexibleJointParams,
+    rk4: Rk4,
+}
+
+impl FlexibleJointModel {
+    fn new() -> Self {
+        FlexibleJointModel {
+            tolerance: None,
+            memory: Memory::default(),
+            last_inputs: None,
+            plant: FlexibleJointParams::PAPER,
+            rk4: Rk4 { max_step: Rk4::MAX_STEP.default },
+        }
+    }
 }
 
 /// What the right-hand side of a step depends on besides the state.
@@ -188,13 +203,18 @@ impl Model for FlexibleJointModel {
         Ok(())
     }
 
+    fn parameters_changed(&mut self, values: &Values) {
+        self.plant = params(values);
+        self.rk4 = Rk4 { max_step: values[Var::MaxStep] };
+    }
+
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
-        let plant = params(values);
+        let plant = self.plant;
         let (tau, tau_ext) = (values[Var::Tau], values[Var::TauExt]);
         let mut x: State = values.read(STATE);
         let rhs = |s: &State| plant.derivative(s, tau, tau_ext);
         match self.tolerance {
-            None => Rk4 { max_step: values[Var::MaxStep] }.step(&mut x, step, rhs).map_err(|e| e.to_string())?,
+            None => self.rk4.step(&mut x, step, rhs).map_err(|e| e.to_string())?,
             Some(tolerance) => {
                 let inputs = step_inputs(values);
                 let unchanged = self.last_inputs == Some(inputs);
@@ -227,7 +247,7 @@ impl Model for FlexibleJointModel {
         if !(tolerance_ok && inputs_ok && memory.is_consistent()) {
             return Err("the plant's integrator state in the FMU state is malformed".into());
         }
-        *self = FlexibleJointModel { tolerance, memory, last_inputs };
+        (self.tolerance, self.memory, self.last_inputs) = (tolerance, memory, last_inputs);
         Ok(())
     }
 }

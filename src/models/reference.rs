@@ -46,11 +46,15 @@ pub static SPEC: ModelSpec = ModelSpec {
     capabilities: fmi_exporter::Capabilities::ALL,
     log_categories: &[],
     documentation_html: include_str!("reference.html"),
-    create: || Box::new(ReferenceModel),
+    create: || Box::new(ReferenceModel { trajectory: None }),
 };
 
 /// The reference is a function of time and parameters only: no state.
-struct ReferenceModel;
+struct ReferenceModel {
+    /// The trajectory of the current parameters (`parameters_changed`,
+    /// which the exporter calls before anything is computed).
+    trajectory: Option<Trajectory>,
+}
 
 /// The trajectory the parameters in `values` describe.
 #[inline]
@@ -78,8 +82,13 @@ impl Model for ReferenceModel {
         trajectory(values).validate()
     }
 
+    fn parameters_changed(&mut self, values: &Values) {
+        self.trajectory = Some(trajectory(values));
+    }
+
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
-        let sample = trajectory(values).sample(time);
+        let Some(trajectory) = &self.trajectory else { return };
+        let sample = trajectory.sample(time);
         values[Var::Xd] = sample.xd;
         values[Var::Dxd] = sample.dxd;
         values[Var::D2xd] = sample.d2xd;

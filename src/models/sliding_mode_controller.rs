@@ -69,6 +69,12 @@ fn controller(values: &Values) -> SlidingModeController {
 }
 
 impl ControlLawFmu for SlidingMode {
+    type Law = SlidingModeController;
+
+    fn law(values: &Values) -> Self::Law {
+        controller(values)
+    }
+
     fn sample_period(values: &Values) -> f64 {
         values[Var::Ts]
     }
@@ -80,10 +86,10 @@ impl ControlLawFmu for SlidingMode {
     const DIFFERENTIABLE_GAINS: &'static [u32] =
         &[Var::Alpha1 as u32, Var::Alpha2 as u32, Var::Alpha3 as u32, Var::Gamma as u32, Var::Phi as u32];
 
-    fn tangent(values: &Values, seed: &Values, tangent: &mut Values) {
+    fn tangent(law: &Self::Law, values: &Values, seed: &Values, tangent: &mut Values) {
         let [alpha1, alpha2, alpha3, gamma, phi] =
             seed.read([Var::Alpha1, Var::Alpha2, Var::Alpha3, Var::Gamma, Var::Phi]);
-        let out = controller(values).tangent(
+        let out = law.tangent(
             &values.read(MEASURED_STATE),
             &reference_sample(values.read(REFERENCE)),
             &input_tangent(seed, MEASURED_STATE, REFERENCE),
@@ -94,8 +100,8 @@ impl ControlLawFmu for SlidingMode {
         tangent[Var::Sigma] = out.sigma;
     }
 
-    fn evaluate(values: &mut Values) {
-        let out = controller(values).compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
+    fn evaluate(law: &Self::Law, values: &mut Values) {
+        let out = law.compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
         values[Var::Tau] = out.tau;
         values[Var::TauCmd] = out.tau_cmd;
         values[Var::Sigma] = out.sigma;

@@ -74,6 +74,12 @@ fn controller(values: &Values) -> SynergeticController {
 }
 
 impl ControlLawFmu for Synergetic {
+    type Law = SynergeticController;
+
+    fn law(values: &Values) -> Self::Law {
+        controller(values)
+    }
+
     fn sample_period(values: &Values) -> f64 {
         values[Var::Ts]
     }
@@ -84,9 +90,9 @@ impl ControlLawFmu for Synergetic {
 
     const DIFFERENTIABLE_GAINS: &'static [u32] = &[Var::K as u32, Var::T1 as u32, Var::T2 as u32, Var::T3 as u32];
 
-    fn tangent(values: &Values, seed: &Values, tangent: &mut Values) {
+    fn tangent(law: &Self::Law, values: &Values, seed: &Values, tangent: &mut Values) {
         let [k, t1, t2, t3] = seed.read([Var::K, Var::T1, Var::T2, Var::T3]);
-        let out = controller(values).tangent(
+        let out = law.tangent(
             &values.read(MEASURED_STATE),
             &reference_sample(values.read(REFERENCE)),
             &input_tangent(seed, MEASURED_STATE, REFERENCE),
@@ -99,8 +105,8 @@ impl ControlLawFmu for Synergetic {
         tangent[Var::S1] = out.s1;
     }
 
-    fn evaluate(values: &mut Values) {
-        let out = controller(values).compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
+    fn evaluate(law: &Self::Law, values: &mut Values) {
+        let out = law.compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
         values[Var::Tau] = out.tau;
         values[Var::TauCmd] = out.tau_cmd;
         values[Var::Psi3] = out.psi3;

@@ -127,6 +127,17 @@ pub trait Model: Send {
     /// point (called after the values are stored).
     fn inputs_set(&mut self) {}
 
+    /// The parameters in `values` are new: the model was just made (at
+    /// instantiation, reset or restore, on the values then in the store) or
+    /// the host set one or more parameters (called after they are stored
+    /// and, after initialization, validated). A model that works quantities
+    /// out of its parameters once, instead of at every step, does so here;
+    /// every later call sees these parameters until the next call of this.
+    /// Before initialization ends the parameters are each in their range
+    /// but not yet validated together (`validate`), so what is worked out
+    /// here must not assume that they are.
+    fn parameters_changed(&mut self, _values: &Values) {}
+
     /// The host switched the model's own log categories: bit j stands for
     /// `ModelSpec::log_categories[j]`. Called at instantiation, on every
     /// change, and on a fresh model after a reset or a restore.

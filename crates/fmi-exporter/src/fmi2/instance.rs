@@ -261,10 +261,12 @@ impl Instance {
         instance
     }
 
-    /// Makes `model` (fresh, or restored from an FMU state) the instance's.
+    /// Makes `model` (fresh, or restored from an FMU state) the instance's,
+    /// on the values now in the store.
     fn install(&mut self, model: Box<dyn Model>) {
         self.model = model;
         self.model.set_logging(self.filter.model_mask());
+        self.model.parameters_changed(&self.values);
         self.outputs_current_after_step = self.model.outputs_current_after_step();
     }
 
@@ -812,6 +814,9 @@ impl Instance {
         {
             self.values = previous;
             return self.error(function, &format!("{message}; the change was not applied"));
+        }
+        if parameter_changed {
+            self.model.parameters_changed(&self.values);
         }
         if input_set {
             self.model.inputs_set();
