@@ -127,6 +127,11 @@ impl AccessTable {
         AccessTable(spec.variables.iter().map(Access::of).collect())
     }
 
+    /// The number of variables: one entry per value of the store.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
     /// The union of the [`Access::flags`] of `vrs` if every one of them is a
     /// variable of type `kind`; `None` if one is not.
     #[inline(always)]

@@ -557,8 +557,12 @@ impl Instance {
         if derivative_asked && let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
             return self.refuse_non_finite(function, vr);
         }
+        debug_assert_eq!(values.len(), self.access.len());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = T::from_store(values[vr as usize]);
+            // SAFETY: `readable` found every vr in the table, which has an
+            // entry for each value of the store (both are made from the
+            // declaration, and the store never changes length).
+            *slot = T::from_store(unsafe { *values.get_unchecked(vr as usize) });
         }
         fmi2Status::fmi2OK
     }
@@ -806,8 +810,12 @@ impl Instance {
             parameter_changed && matches!(self.state, InstanceState::StepComplete | InstanceState::EventMode);
         let previous = check_now.then(|| self.values.clone());
         let values = self.values.as_mut_slice();
+        debug_assert_eq!(values.len(), self.access.len());
         for (&vr, &value) in vrs.iter().zip(incoming) {
-            values[vr as usize] = T::to_store(value);
+            // SAFETY: `settable` found every vr in the table, which has an
+            // entry for each value of the store (both are made from the
+            // declaration, and the store never changes length).
+            unsafe { *values.get_unchecked_mut(vr as usize) = T::to_store(value) };
         }
         if let Some(previous) = previous
             && let Err(message) = self.model.validate(&self.values)
