@@ -440,11 +440,40 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 // ---------------------------------------------------------------------------
 // Getting and setting values
 
-/// Shared body of the getters: checks both arrays, then reads.
+/// Shared body of the getters: the common case ([`Instance::read_ready`])
+/// at the cost of its checks alone, anything else (a refusal, outputs to
+/// compute, tracing) through [`get_in_full`].
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(always)]
 unsafe fn get<T: HostValue>(
+    c: Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T::C,
+) -> fmi2Status {
+    if let Some(instance) = c.instance()
+        && !vr.is_null()
+        && !value.is_null()
+    {
+        // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
+        let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
+        if instance.read_ready::<T>(function, vrs, out) {
+            return fmi2OK;
+        }
+    }
+    // SAFETY: the caller's contract, passed on.
+    unsafe { get_in_full::<T>(c, function, vr, nvr, value) }
+}
+
+/// The getters in full: checks both arrays, then reads.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(never)]
+unsafe fn get_in_full<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const fmi2ValueReference,

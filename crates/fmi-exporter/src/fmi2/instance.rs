@@ -290,6 +290,12 @@ impl Instance {
     /// The state machine's verdict on calling `function` now.
     #[inline]
     pub fn admit(&self, function: Function) -> Result<(), fmi2Status> {
+        if self.allows(function) { Ok(()) } else { Err(self.refuse_in_state(function)) }
+    }
+
+    /// Whether the state machine allows `function` now.
+    #[inline]
+    fn allows(&self, function: Function) -> bool {
         // `function` is a constant at every call site, so the interface test
         // folds away for the common functions.
         // An FMI 3.0 instance (the only kind with FMI 3.0's logger) follows
@@ -298,11 +304,7 @@ impl Instance {
             LogCallback::Fmi3(_) => function.allowed_in_fmi3(self.state),
             LogCallback::Fmi2(_) => function.allowed_in(self.state),
         };
-        if allowed && function.interface().is_none_or(|i| i == self.interface) {
-            Ok(())
-        } else {
-            Err(self.refuse_in_state(function))
-        }
+        allowed && function.interface().is_none_or(|i| i == self.interface)
     }
 
     /// Whether calls are traced (category logCalls).
@@ -527,6 +529,38 @@ impl Instance {
         self.non_finite = self.first_non_finite();
     }
 
+    /// The common case of a getter, with nothing but its checks: `function`
+    /// allowed, calls not traced, the outputs up to date and finite, and
+    /// `vrs` naming variables of type `T` but no state derivative; then
+    /// reads them into `out` (of the same length) as [`Self::get`] does and
+    /// returns true. Otherwise returns false having done nothing, and the
+    /// caller takes [`Self::get`], which decides and says why.
+    #[inline(always)]
+    pub fn read_ready<T: HostValue>(&self, function: Function, vrs: &[fmi2ValueReference], out: &mut [T::C]) -> bool {
+        let ready = self.allows(function) && !self.tracing() && !self.outputs_stale && self.non_finite.is_none();
+        match self.access.readable(vrs, T::KIND) {
+            Some(flags) if ready && flags & access::DERIVATIVE == 0 => {
+                self.copy_out::<T>(vrs, out);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Copies the values of `vrs`, which [`AccessTable::readable`] has
+    /// found, into `out`.
+    #[inline(always)]
+    fn copy_out<T: HostValue>(&self, vrs: &[fmi2ValueReference], out: &mut [T::C]) {
+        let values = self.values.as_slice();
+        debug_assert_eq!(values.len(), self.access.len());
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            // SAFETY: `readable` found every vr in the table, which has an
+            // entry for each value of the store (both are made from the
+            // declaration, and the store never changes length).
+            *slot = T::from_store(unsafe { *values.get_unchecked(vr as usize) });
+        }
+    }
+
     /// Reads the values of `vrs` into `out` (of the same length).
     #[inline(always)]
     pub fn get<T: HostValue>(
@@ -557,13 +591,7 @@ impl Instance {
         if derivative_asked && let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
             return self.refuse_non_finite(function, vr);
         }
-        debug_assert_eq!(values.len(), self.access.len());
-        for (slot, &vr) in out.iter_mut().zip(vrs) {
-            // SAFETY: `readable` found every vr in the table, which has an
-            // entry for each value of the store (both are made from the
-            // declaration, and the store never changes length).
-            *slot = T::from_store(unsafe { *values.get_unchecked(vr as usize) });
-        }
+        self.copy_out::<T>(vrs, out);
         fmi2Status::fmi2OK
     }
 
