@@ -500,11 +500,40 @@ unsafe fn get_in_full<T: HostValue>(
     })
 }
 
-/// Shared body of the setters: checks both arrays, then writes.
+/// Shared body of the setters: the common case ([`Instance::write_ready`])
+/// at the cost of its checks alone, anything else (a refusal, a parameter,
+/// tracing) through [`set_in_full`].
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(always)]
 unsafe fn set<T: HostValue>(
+    c: Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T::C,
+) -> fmi2Status {
+    if let Some(instance) = c.instance()
+        && !vr.is_null()
+        && !value.is_null()
+    {
+        // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
+        let (vrs, values) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
+        if instance.write_ready::<T>(function, vrs, values) {
+            return fmi2OK;
+        }
+    }
+    // SAFETY: the caller's contract, passed on.
+    unsafe { set_in_full::<T>(c, function, vr, nvr, value) }
+}
+
+/// The setters in full: checks both arrays, then writes.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(never)]
+unsafe fn set_in_full<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const fmi2ValueReference,

@@ -134,7 +134,7 @@ pub struct Instance {
     /// outputs were last brought up to date: while there is one, nothing is
     /// read and no step is taken.
     non_finite: Option<fmi2ValueReference>,
-    model: Box<dyn Model>,
+    model: ModelSlot,
     /// The model's [`Model::outputs_current_after_step`], asked once per
     /// model made.
     outputs_current_after_step: bool,
@@ -148,6 +148,35 @@ pub struct Instance {
 // SAFETY: the only non-Send field is the host's environment pointer, which
 // this code never dereferences; it is handed back to the host's logger.
 unsafe impl Send for Instance {}
+
+/// The instance's model, with the one notification that setters defer:
+/// that inputs were set ([`Model::inputs_set`]). A setter only notes it, so
+/// that it runs no model code (which could panic) outside the guarded path;
+/// the model hears of it before anything else it is asked, so it cannot
+/// tell the difference.
+struct ModelSlot {
+    model: Box<dyn Model>,
+    /// Inputs were set since the model was last called.
+    inputs_set: bool,
+}
+
+impl ModelSlot {
+    /// The model, told first of the inputs set since its last call.
+    #[inline]
+    fn get(&mut self) -> &mut dyn Model {
+        if self.inputs_set {
+            self.inputs_set = false;
+            self.model.inputs_set();
+        }
+        &mut *self.model
+    }
+
+    /// The model, for what it declares of itself (which no input changes).
+    #[inline]
+    fn declared(&self) -> &dyn Model {
+        &*self.model
+    }
+}
 
 /// How the values of one FMI type travel between the host's C arrays and
 /// the value store. Getters and setters are generic over it, so each type
@@ -253,7 +282,7 @@ impl Instance {
             derivatives_stale: true,
             inputs_feed_through: spec.variables.iter().any(|v| v.dependencies == Dependencies::AllInputs),
             non_finite: None,
-            model: fresh_model(spec, interface),
+            model: ModelSlot { model: fresh_model(spec, interface), inputs_set: false },
             outputs_current_after_step: false,
             fmu_states: Vec::new(),
         };
@@ -264,10 +293,13 @@ impl Instance {
     /// Makes `model` (fresh, or restored from an FMU state) the instance's,
     /// on the values now in the store.
     fn install(&mut self, model: Box<dyn Model>) {
-        self.model = model;
-        self.model.set_logging(self.filter.model_mask());
-        self.model.parameters_changed(&self.values);
-        self.outputs_current_after_step = self.model.outputs_current_after_step();
+        // Inputs set before belong to the model replaced (or, restored, to
+        // the model's saved state).
+        self.model = ModelSlot { model, inputs_set: false };
+        let model = self.model.get();
+        model.set_logging(self.filter.model_mask());
+        model.parameters_changed(&self.values);
+        self.outputs_current_after_step = model.outputs_current_after_step();
     }
 
     pub fn time(&self) -> f64 {
@@ -369,7 +401,7 @@ impl Instance {
             }
         }
         self.filter = filter;
-        self.model.set_logging(filter.model_mask());
+        self.model.get().set_logging(filter.model_mask());
         fmi2Status::fmi2OK
     }
 
@@ -380,7 +412,7 @@ impl Instance {
             return;
         }
         let (logger, name, categories) = (self.logger, &self.name, self.spec.log_categories);
-        self.model.drain_log(&mut |j, message| {
+        self.model.get().drain_log(&mut |j, message| {
             if let Some(category) = categories.get(j) {
                 logger.send(name, fmi2Status::fmi2OK, category.name, message);
             }
@@ -404,7 +436,7 @@ impl Instance {
                 ),
             );
         }
-        if let Err(message) = self.model.setup_experiment(tolerance) {
+        if let Err(message) = self.model.get().setup_experiment(tolerance) {
             return self.error(function, &message);
         }
         self.time = start_time;
@@ -420,11 +452,11 @@ impl Instance {
     }
 
     pub fn exit_initialization_mode(&mut self) -> fmi2Status {
-        if let Err(message) = self.model.validate(&self.values) {
+        if let Err(message) = self.model.get().validate(&self.values) {
             return self.error(Function::ExitInitializationMode, &message);
         }
         self.spec.start_state_outputs(&mut self.values);
-        self.model.initialize(&mut self.values, self.time);
+        self.model.get().initialize(&mut self.values, self.time);
         self.forward_model_log();
         self.outputs_stale = true;
         self.state = match self.interface {
@@ -522,7 +554,7 @@ impl Instance {
         if self.state == InstanceState::InitializationMode {
             self.spec.start_state_outputs(&mut self.values);
         }
-        self.model.update_outputs(&mut self.values, self.time);
+        self.model.get().update_outputs(&mut self.values, self.time);
         self.forward_model_log();
         self.outputs_stale = false;
         self.derivatives_stale = false;
@@ -652,7 +684,7 @@ impl Instance {
         variable.causality == Causality::Input
             || self.is_state(variable)
             || (variable.causality == Causality::Parameter
-                && self.model.differentiable_parameters().contains(&variable.value_reference))
+                && self.model.declared().differentiable_parameters().contains(&variable.value_reference))
     }
 
     /// Whether `variable` is a continuous state (a derivative names it).
@@ -746,7 +778,8 @@ impl Instance {
             direction.as_mut_slice()[vr as usize] = dv;
         }
         let mut tangent = Values::from_slice(&vec![0.0; count]);
-        if let Err(message) = self.model.directional_derivative(&self.values, self.time, &direction, &mut tangent) {
+        if let Err(message) = self.model.get().directional_derivative(&self.values, self.time, &direction, &mut tangent)
+        {
             return self.error(function, &message);
         }
         self.forward_model_log();
@@ -816,6 +849,35 @@ impl Instance {
         self.error(function, &reason)
     }
 
+    /// The common case of a setter, with nothing but its checks: `function`
+    /// allowed, calls not traced, and `vrs` naming no parameter but
+    /// variables of type `T` that a host may set now to the values beside
+    /// them in `incoming` (of the same length); then stores them as
+    /// [`Self::set`] does and returns true. Otherwise returns false having
+    /// done nothing, and the caller takes [`Self::set`], which decides and
+    /// says why.
+    #[inline(always)]
+    pub fn write_ready<T: HostValue>(
+        &mut self,
+        function: Function,
+        vrs: &[fmi2ValueReference],
+        incoming: &[T::C],
+    ) -> bool {
+        if !self.allows(function) || self.tracing() {
+            return false;
+        }
+        let wanted = access::state_bit(self.state) | access::kind_bit(T::KIND);
+        let as_stored = incoming.iter().map(|&value| T::to_store(value));
+        match self.access.settable(vrs, as_stored, wanted, T::KIND) {
+            Some(flags) if flags & access::PARAMETER == 0 => {
+                self.store::<T>(vrs, incoming);
+                self.note_set(flags);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Stores `incoming` (of the same length as `vrs`) after checking all.
     #[inline(always)]
     pub fn set<T: HostValue>(
@@ -831,12 +893,30 @@ impl Instance {
         let Some(flags) = self.access.settable(vrs, as_stored, wanted, T::KIND) else {
             return self.refuse_set::<T>(function, vrs, incoming);
         };
-        let (parameter_changed, input_set) = (flags & access::PARAMETER != 0, flags & access::INPUT != 0);
+        let parameter_changed = flags & access::PARAMETER != 0;
         // Parameters set after initialization are checked together at once;
         // before that, only when initialization mode is left.
         let check_now =
             parameter_changed && matches!(self.state, InstanceState::StepComplete | InstanceState::EventMode);
         let previous = check_now.then(|| self.values.clone());
+        self.store::<T>(vrs, incoming);
+        if let Some(previous) = previous
+            && let Err(message) = self.model.get().validate(&self.values)
+        {
+            self.values = previous;
+            return self.error(function, &format!("{message}; the change was not applied"));
+        }
+        if parameter_changed {
+            self.model.get().parameters_changed(&self.values);
+        }
+        self.note_set(flags);
+        fmi2Status::fmi2OK
+    }
+
+    /// Stores `incoming` for `vrs`, which [`AccessTable::settable`] has
+    /// found.
+    #[inline(always)]
+    fn store<T: HostValue>(&mut self, vrs: &[fmi2ValueReference], incoming: &[T::C]) {
         let values = self.values.as_mut_slice();
         debug_assert_eq!(values.len(), self.access.len());
         for (&vr, &value) in vrs.iter().zip(incoming) {
@@ -845,25 +925,20 @@ impl Instance {
             // declaration, and the store never changes length).
             unsafe { *values.get_unchecked_mut(vr as usize) = T::to_store(value) };
         }
-        if let Some(previous) = previous
-            && let Err(message) = self.model.validate(&self.values)
-        {
-            self.values = previous;
-            return self.error(function, &format!("{message}; the change was not applied"));
-        }
-        if parameter_changed {
-            self.model.parameters_changed(&self.values);
-        }
+    }
+
+    /// What a stored set of values with the [`AccessTable`] flags `flags`
+    /// makes stale, and the model to be told of new inputs.
+    #[inline(always)]
+    fn note_set(&mut self, flags: u32) {
+        let (parameter_changed, input_set) = (flags & access::PARAMETER != 0, flags & access::INPUT != 0);
         if input_set {
-            self.model.inputs_set();
+            self.model.inputs_set = true;
+            self.derivatives_changed();
         }
         if parameter_changed || (input_set && self.inputs_feed_through) {
             self.outputs_stale = true;
         }
-        if input_set {
-            self.derivatives_changed();
-        }
-        fmi2Status::fmi2OK
     }
 
     #[inline(always)]
@@ -886,7 +961,7 @@ impl Instance {
         self.computed.keep(self.values.as_slice());
         let outcome = match self.non_finite {
             Some(vr) => Err(self.non_finite_reason(vr)),
-            None => self.model.do_step(&mut self.values, current_communication_point, step).and_then(|()| {
+            None => self.model.get().do_step(&mut self.values, current_communication_point, step).and_then(|()| {
                 self.forward_model_log();
                 // What the step computed must be finite too.
                 self.first_non_finite().map_or(Ok(()), |vr| Err(self.non_finite_reason(vr)))
@@ -969,9 +1044,9 @@ impl Instance {
     }
 
     /// The instance's complete state in the serialized snapshot format.
-    pub fn save(&self) -> Vec<u8> {
+    pub fn save(&mut self) -> Vec<u8> {
         let mut model_state = Vec::new();
-        self.model.save_state(&mut model_state);
+        self.model.get().save_state(&mut model_state);
         let snapshot = InstanceSnapshot {
             state: self.state,
             time: self.time,

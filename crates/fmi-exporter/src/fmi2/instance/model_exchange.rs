@@ -61,7 +61,7 @@ impl Instance {
     pub fn new_discrete_states(&mut self) -> DiscreteStatesUpdate {
         // What the change starts from is what the host could have read.
         self.refresh_outputs();
-        let next_event_time = self.model.update_discrete_states(&mut self.values, self.time);
+        let next_event_time = self.model.get().update_discrete_states(&mut self.values, self.time);
         self.forward_model_log();
         self.outputs_stale = true;
         DiscreteStatesUpdate { next_event_time }
