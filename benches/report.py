@@ -554,6 +554,39 @@ def main() -> None:
             "divisions), so the time ratio is below the instruction ratio."
         )
         say("")
+    if instructions and "per_step_by_part" in instructions["controllers"]["synergetic"]["gauss_seidel"]:
+        parts = list(instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"])
+        rows = []
+        for key, fmu in laws:
+            for variant in ("gauss_seidel", "plain_c"):
+                by_part = instructions["controllers"][key][variant]["per_step_by_part"]
+                rows.append([fmu, names[variant]] + [f"{by_part[p]:,.0f}" for p in parts])
+        say(
+            "Where those instructions go, by the function that executes them (its own instructions, not its "
+            "callees'): the C host's loop (for plain C, the whole arithmetic but libm), the FMI layer (the "
+            "exported `fmi2*` functions and the `fmi-exporter` crate: checks, state machine, copying values, "
+            "keeping and scanning what a step computes), the models (the FMU crate's adapters and the science "
+            "of `flexjoint-dynamics`, which the exported functions reach through the model's virtual calls), and "
+            "libm (the sines and cosines, the same calls as plain C's):"
+        )
+        say("")
+        say(table(["controller", "variant"] + parts, rows))
+        say("")
+        syn_parts = instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"]
+        say(
+            f"**Why {C_HOST_TARGET:g}× is missed.** Plain C's step is short and waits on its arithmetic: "
+            "the law's and the plant's chains of divisions and sines, one after the other, at a low rate of "
+            "instructions. The FMUs' step does the same arithmetic (the models' instructions above, about twice "
+            "plain C's own, for the value store, the five outputs the laws give and the sub-step and "
+            f"finiteness checks of RK4) and beside it the FMI layer's {syn_parts['FMI layer']:,.0f} instructions "
+            "of eight calls (synergetic, Gauss-Seidel): each call checks its instance, the state machine and "
+            "every value reference, and each set value its type, state and range; each step keeps what it "
+            "computes and scans it for non-finite values. Most of that work depends on the values the arithmetic "
+            "produces, so it runs between the arithmetic's chains more than beside them, and the step's time "
+            "comes close to the sum of the two: within 1.5× the FMI layer's share of the time would have to be "
+            "under half of plain C's whole step, while the models' arithmetic matched plain C's."
+        )
+        say("")
     syn = c_host["controllers"]["synergetic"]
     say(
         f"The final q1 of the project's order equals plain C's to {sci(abs(syn['project_order']['final_q1'] - syn['plain_c']['final_q1']))} "

@@ -6,7 +6,8 @@ project_loop, plain_loop, plain_constants_loop), runs one round under
 `valgrind --tool=callgrind --toggle-collect=<loop>`, so that only the
 instructions executed inside that loop (the FMI calls and everything under
 them, or the plain C arithmetic) are counted, and divides by the steps of
-the round. Writes JSON.
+the round; and splits each count by the part of the code that executes it
+(the host's loop, the FMI layer, the models, libm). Writes JSON.
 
 Usage: instructions.py <closed_loop_cost binary> <fmu-dir> <out.json>
 """
@@ -29,8 +30,62 @@ LOOPS = {
 CONTROLLERS = ("synergetic", "sliding_mode")
 
 
-def count(binary: str, fmu_dir: str, controller: str, function: str) -> tuple[int, int]:
-    """(instructions inside `function`, steps per round) for one round."""
+# Where the instructions of a loop go, by the function that executes them
+# (its own instructions, not its callees'): the C host's loop, the FMI layer
+# (the exported functions and the fmi-exporter crate), the models (the FMU
+# crate's adapters and the science of flexjoint-dynamics, which the exported
+# functions reach through virtual calls), and libm/libc.
+PARTS = ("host loop", "FMI layer", "models", "libm and libc")
+
+
+def part(object_name: str, function: str, binary: str) -> str:
+    name = Path(object_name).name
+    if Path(object_name).resolve() == Path(binary).resolve():
+        return "host loop"
+    if name.startswith(("libm.", "libm-", "libc.", "libc-", "ld-linux")):
+        return "libm and libc"
+    if function.startswith(("fmi2", "fmi3", "fmi_exporter::")):
+        return "FMI layer"
+    return "models"
+
+
+def self_costs(callgrind_out: str, binary: str) -> dict[str, int]:
+    """Instructions by part, from a callgrind output file: each cost line
+    belongs to the function named by the last fn=, except the line after a
+    calls= line, which is the inclusive cost of that call."""
+    names: dict[str, str] = {}
+    objects: dict[str, str] = {}
+    current_object = current_function = ""
+    skip_next = False
+    totals = dict.fromkeys(PARTS, 0)
+    for line in callgrind_out.splitlines():
+        match = re.match(r"^(c?ob|c?fn)=\((\d+)\)(?: (.*))?$", line)
+        if match:
+            kind, key, text = match.groups()
+            table = objects if kind.endswith("ob") else names
+            if text:
+                table[key] = text
+            if kind == "ob":
+                current_object = objects.get(key, "")
+            elif kind == "fn":
+                current_function = names.get(key, "")
+            continue
+        if line.startswith("calls="):
+            skip_next = True
+            continue
+        if re.match(r"^([+-]?\d+|\*|0x[0-9a-f]+)(\s|$)", line):
+            if skip_next:
+                skip_next = False
+                continue
+            fields = line.split()
+            if len(fields) >= 2:
+                totals[part(current_object, current_function, binary)] += int(fields[-1])
+    return totals
+
+
+def count(binary: str, fmu_dir: str, controller: str, function: str) -> tuple[int, int, dict[str, int]]:
+    """(instructions inside `function`, steps per round, instructions by
+    part) for one round."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
         run = subprocess.run(
@@ -39,10 +94,14 @@ def count(binary: str, fmu_dir: str, controller: str, function: str) -> tuple[in
             capture_output=True, text=True, check=True,
         )
         steps = json.loads(run.stdout)["steps_per_round"]
-        totals = re.search(r"^(?:summary|totals):\s*(\d+)", out.read_text(), re.MULTILINE)
+        text = out.read_text()
+        totals = re.search(r"^(?:summary|totals):\s*(\d+)", text, re.MULTILINE)
         if not totals:
             raise SystemExit(f"no instruction count in the callgrind output for {function}")
-        return int(totals.group(1)), steps
+        parts = self_costs(text, binary)
+        if sum(parts.values()) != int(totals.group(1)):
+            raise SystemExit(f"the parts of {function} add up to {sum(parts.values())}, not {totals.group(1)}")
+        return int(totals.group(1)), steps, parts
 
 
 def main(binary: str, fmu_dir: str, output: Path) -> None:
@@ -53,8 +112,13 @@ def main(binary: str, fmu_dir: str, output: Path) -> None:
     for controller in CONTROLLERS:
         per_loop = {}
         for name, function in LOOPS.items():
-            instructions, steps = count(binary, fmu_dir, controller, function)
-            per_loop[name] = {"instructions": instructions, "steps": steps, "per_step": instructions / steps}
+            instructions, steps, parts = count(binary, fmu_dir, controller, function)
+            per_loop[name] = {
+                "instructions": instructions,
+                "steps": steps,
+                "per_step": instructions / steps,
+                "per_step_by_part": {p: n / steps for p, n in parts.items()},
+            }
         for name in LOOPS:
             per_loop[name]["ratio"] = per_loop[name]["per_step"] / per_loop["plain_c"]["per_step"]
         result["controllers"][controller] = per_loop
