@@ -128,7 +128,7 @@ impl AccessTable {
     }
 
     /// The number of variables: one entry per value of the store.
-    pub fn len(&self) -> usize {
+    pub fn variable_count(&self) -> usize {
         self.0.len()
     }
 

@@ -584,7 +584,7 @@ impl Instance {
     #[inline(always)]
     fn copy_out<T: HostValue>(&self, vrs: &[fmi2ValueReference], out: &mut [T::C]) {
         let values = self.values.as_slice();
-        debug_assert_eq!(values.len(), self.access.len());
+        debug_assert_eq!(values.len(), self.access.variable_count());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             // SAFETY: `readable` found every vr in the table, which has an
             // entry for each value of the store (both are made from the
@@ -918,7 +918,7 @@ impl Instance {
     #[inline(always)]
     fn store<T: HostValue>(&mut self, vrs: &[fmi2ValueReference], incoming: &[T::C]) {
         let values = self.values.as_mut_slice();
-        debug_assert_eq!(values.len(), self.access.len());
+        debug_assert_eq!(values.len(), self.access.variable_count());
         for (&vr, &value) in vrs.iter().zip(incoming) {
             // SAFETY: `settable` found every vr in the table, which has an
             // entry for each value of the store (both are made from the
