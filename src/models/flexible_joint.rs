@@ -142,12 +142,11 @@ fn params(values: &Values) -> FlexibleJointParams {
 
 /// Computes the state derivatives from the state, inputs and parameters in
 /// the store.
-fn store_derivatives(values: &mut Values) {
+fn store_derivatives(plant: &FlexibleJointParams, values: &mut Values) {
     let x: State = values.read(STATE);
-    let dx = params(values).derivative(&x, values[Var::Tau], values[Var::TauExt]);
-    for (id, value) in DERIVATIVE.into_iter().zip(dx) {
-        values[id] = value;
-    }
+    let [tau, tau_ext] = values.read([Var::Tau, Var::TauExt]);
+    let dx = plant.derivative(&x, tau, tau_ext);
+    values.write(DERIVATIVE, dx);
 }
 
 impl Model for FlexibleJointModel {
@@ -161,7 +160,7 @@ impl Model for FlexibleJointModel {
 
     /// The derivatives follow the state and the inputs.
     fn update_outputs(&mut self, values: &mut Values, _time: f64) {
-        store_derivatives(values);
+        store_derivatives(&self.plant, values);
     }
 
     fn validate(&self, values: &Values) -> Result<(), String> {
@@ -210,7 +209,7 @@ impl Model for FlexibleJointModel {
 
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let plant = self.plant;
-        let (tau, tau_ext) = (values[Var::Tau], values[Var::TauExt]);
+        let [tau, tau_ext] = values.read([Var::Tau, Var::TauExt]);
         let mut x: State = values.read(STATE);
         let rhs = |s: &State| plant.derivative(s, tau, tau_ext);
         match self.tolerance {
@@ -225,9 +224,7 @@ impl Model for FlexibleJointModel {
                 self.last_inputs = Some(inputs);
             }
         }
-        for (id, value) in STATE.into_iter().zip(x) {
-            values[id] = value;
-        }
+        values.write(STATE, x);
         Ok(())
     }
 

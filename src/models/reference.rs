@@ -89,11 +89,10 @@ impl Model for ReferenceModel {
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         let Some(trajectory) = &self.trajectory else { return };
         let sample = trajectory.sample(time);
-        values[Var::Xd] = sample.xd;
-        values[Var::Dxd] = sample.dxd;
-        values[Var::D2xd] = sample.d2xd;
-        values[Var::D3xd] = sample.d3xd;
-        values[Var::D4xd] = sample.d4xd;
+        values.write(
+            [Var::Xd, Var::Dxd, Var::D2xd, Var::D3xd, Var::D4xd],
+            [sample.xd, sample.dxd, sample.d2xd, sample.d3xd, sample.d4xd],
+        );
     }
 
     /// The step leaves the outputs at the step's end, so a host that reads

@@ -102,8 +102,6 @@ impl ControlLawFmu for SlidingMode {
 
     fn evaluate(law: &Self::Law, values: &mut Values) {
         let out = law.compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
-        values[Var::Tau] = out.tau;
-        values[Var::TauCmd] = out.tau_cmd;
-        values[Var::Sigma] = out.sigma;
+        values.write([Var::Tau, Var::TauCmd, Var::Sigma], [out.tau, out.tau_cmd, out.sigma]);
     }
 }

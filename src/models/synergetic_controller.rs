@@ -107,10 +107,9 @@ impl ControlLawFmu for Synergetic {
 
     fn evaluate(law: &Self::Law, values: &mut Values) {
         let out = law.compute(&values.read(MEASURED_STATE), &reference_sample(values.read(REFERENCE)));
-        values[Var::Tau] = out.tau;
-        values[Var::TauCmd] = out.tau_cmd;
-        values[Var::Psi3] = out.psi3;
-        values[Var::Psi2] = out.psi2;
-        values[Var::S1] = out.s1;
+        values.write(
+            [Var::Tau, Var::TauCmd, Var::Psi3, Var::Psi2, Var::S1],
+            [out.tau, out.tau_cmd, out.psi3, out.psi2, out.s1],
+        );
     }
 }

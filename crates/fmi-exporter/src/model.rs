@@ -53,9 +53,29 @@ impl Values {
     /// The values of several variables at once, in the order asked.
     #[inline]
     pub fn read<V: VariableId, const N: usize>(&self, ids: [V; N]) -> [f64; N] {
+        let store = self.covering(&ids);
         // from_fn, not `ids.map`, which is not always inlined (a call per
         // read on the step path).
-        std::array::from_fn(|i| self.0[ids[i].index()])
+        std::array::from_fn(|i| store[ids[i].index()])
+    }
+
+    /// Stores several values at once, each in the variable beside it.
+    #[inline]
+    pub fn write<V: VariableId, const N: usize>(&mut self, ids: [V; N], values: [f64; N]) {
+        let end = ids.iter().fold(0, |end, id| end.max(id.index() + 1));
+        let store = &mut self.0[..end];
+        for (id, value) in ids.into_iter().zip(values) {
+            store[id.index()] = value;
+        }
+    }
+
+    /// The store up to the last of `ids`: one bounds check for them all
+    /// (with the ids constants, as at every call site, the compiler then
+    /// sees each index in range, and checks none of them again).
+    #[inline]
+    fn covering<V: VariableId>(&self, ids: &[V]) -> &[f64] {
+        let end = ids.iter().fold(0, |end, id| end.max(id.index() + 1));
+        &self.0[..end]
     }
 }
 
