@@ -573,11 +573,13 @@ def main() -> None:
         say(table(["controller", "variant"] + parts, rows))
         say("")
         syn_parts = instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"]
+        syn_plain = instructions["controllers"]["synergetic"]["plain_c"]["per_step_by_part"]
         say(
             f"**Why {C_HOST_TARGET:g}× is missed.** Plain C's step is short and waits on its arithmetic: "
             "the law's and the plant's chains of divisions and sines, one after the other, at a low rate of "
-            "instructions. The FMUs' step does the same arithmetic (the models' instructions above, about twice "
-            "plain C's own, for the value store, the five outputs the laws give and the sub-step and "
+            "instructions. The FMUs' step does the same arithmetic (the models' instructions above, "
+            f"{syn_parts['models'] / syn_plain['host loop']:.1f} times plain C's own for the synergetic loop: "
+            "reading and writing the value store, the five outputs the law gives, the sub-step and "
             f"finiteness checks of RK4) and beside it the FMI layer's {syn_parts['FMI layer']:,.0f} instructions "
             "of eight calls (synergetic, Gauss-Seidel): each call checks its instance, the state machine and "
             "every value reference, and each set value its type, state and range; each step keeps what it "
