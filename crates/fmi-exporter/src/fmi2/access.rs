@@ -160,6 +160,48 @@ impl AccessTable {
         }
         (all & wanted == wanted && admitted).then_some(any & FLAGS)
     }
+
+    /// [`Self::settable`] and the store together, for a host's array of
+    /// inputs: stores `values` into `store` (the value store, one value per
+    /// entry of the table) for `vrs` and returns true if every one of them
+    /// is an input that a host may set to its value with a setter of type
+    /// `kind` in the state of `wanted` (as for `settable`). Otherwise, or
+    /// for more than [`Self::STORED_AT_ONCE`] values, leaves `store` as it
+    /// was and returns false. One pass: each value is stored as soon as it
+    /// is checked and the one it replaces kept aside, to be put back if a
+    /// later one is refused.
+    #[inline(always)]
+    pub fn store_inputs(
+        &self,
+        store: &mut [f64],
+        vrs: &[u32],
+        values: impl Iterator<Item = f64>,
+        wanted: u32,
+        kind: Type,
+    ) -> bool {
+        if vrs.len() > Self::STORED_AT_ONCE || store.len() != self.0.len() {
+            return false;
+        }
+        let wanted = wanted | INPUT;
+        let mut replaced = [0.0; Self::STORED_AT_ONCE];
+        for (i, (&vr, value)) in vrs.iter().zip(values).enumerate() {
+            let index = vr as usize;
+            let settable = self.0.get(index).is_some_and(|a| a.bits & wanted == wanted && a.admits(value, kind));
+            if !settable {
+                // Back to front, so that a reference given twice gets its
+                // first value back.
+                for (j, &vr) in vrs[..i].iter().enumerate().rev() {
+                    store[vr as usize] = replaced[j];
+                }
+                return false;
+            }
+            replaced[i] = std::mem::replace(&mut store[index], value);
+        }
+        true
+    }
+
+    /// The most values [`Self::store_inputs`] takes at once.
+    pub const STORED_AT_ONCE: usize = 16;
 }
 
 #[cfg(test)]
@@ -229,5 +271,47 @@ mod tests {
             assert_eq!(access.flags() & INPUT != 0, variable.causality == Causality::Input);
             assert_eq!(access.flags() & DERIVATIVE != 0, variable.derivative_of.is_some());
         }
+    }
+
+    crate::declare_variables! {
+        enum Var {
+            U = Variable::real("u", "").input(0.0),
+            V = Variable::real("v", "").input(0.0).min(-1.0).max(1.0),
+            P = Variable::real("p", "").parameter(0.5),
+            Y = Variable::real("y", "").feedthrough_output(),
+        }
+    }
+
+    #[test]
+    fn inputs_are_stored_in_one_pass_or_not_at_all() {
+        let table = AccessTable::of(&crate::model::test_support::spec(Var::VARIABLES));
+        let wanted = state_bit(InstanceState::StepComplete) | kind_bit(Type::Real);
+        let start = [1.0, 0.5, 0.5, 7.0];
+        let store_inputs = |vrs: &[Var], values: &[f64]| {
+            let mut store = start;
+            let vrs: Vec<u32> = vrs.iter().map(|&v| v as u32).collect();
+            let stored = table.store_inputs(&mut store, &vrs, values.iter().copied(), wanted, Type::Real);
+            (stored, store)
+        };
+        assert_eq!(store_inputs(&[Var::U, Var::V], &[3.0, -1.0]), (true, [3.0, -1.0, 0.5, 7.0]));
+        // A reference given twice: the last value stays, and a refusal after
+        // it puts the first one back.
+        assert_eq!(store_inputs(&[Var::U, Var::U], &[3.0, 4.0]), (true, [4.0, 0.5, 0.5, 7.0]));
+        for (vrs, values) in [
+            (&[Var::U, Var::U, Var::V][..], &[3.0, 4.0, 2.0][..]),
+            (&[Var::U, Var::V, Var::P], &[3.0, 0.0, 0.1]),
+            (&[Var::V, Var::Y], &[0.0, 0.0]),
+            (&[Var::U, Var::V], &[3.0, f64::NAN]),
+        ] {
+            let names: Vec<&str> = vrs.iter().map(|v| v.name()).collect();
+            assert_eq!(store_inputs(vrs, values), (false, start), "{names:?} = {values:?}");
+        }
+        let mut store = start;
+        let too_many = [Var::U as u32; AccessTable::STORED_AT_ONCE + 1];
+        assert!(!table.store_inputs(&mut store, &too_many, too_many.iter().map(|_| 0.0), wanted, Type::Real));
+        assert!(
+            !table.store_inputs(&mut [0.0; 3], &[0], [0.0].into_iter(), wanted, Type::Real),
+            "a store of another length"
+        );
     }
 }

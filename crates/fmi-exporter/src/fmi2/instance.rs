@@ -868,14 +868,11 @@ impl Instance {
         }
         let wanted = access::state_bit(self.state) | access::kind_bit(T::KIND);
         let as_stored = incoming.iter().map(|&value| T::to_store(value));
-        match self.access.settable(vrs, as_stored, wanted, T::KIND) {
-            Some(flags) if flags & access::PARAMETER == 0 => {
-                self.store::<T>(vrs, incoming);
-                self.note_set(flags);
-                true
-            }
-            _ => false,
+        let stored = self.access.store_inputs(self.values.as_mut_slice(), vrs, as_stored, wanted, T::KIND);
+        if stored && !vrs.is_empty() {
+            self.note_set(access::INPUT);
         }
+        stored
     }
 
     /// Stores `incoming` (of the same length as `vrs`) after checking all.
