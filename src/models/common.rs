@@ -204,9 +204,7 @@ impl<L: ControlLawFmu> SampledController<L> {
             self.log.push(message());
         }
     }
-}
 
-impl<L: ControlLawFmu> SampledController<L> {
     /// Evaluates the law on the inputs in `values`.
     #[inline]
     fn evaluate(&self, values: &mut Values) {

@@ -140,8 +140,8 @@ fn params(values: &Values) -> FlexibleJointParams {
     PARAMETERS.read(values)
 }
 
-/// Computes the state derivatives from the state, inputs and parameters in
-/// the store.
+/// Computes the state derivatives from the state and inputs in the store,
+/// for `plant` (that of the current parameters).
 fn store_derivatives(plant: &FlexibleJointParams, values: &mut Values) {
     let x: State = values.read(STATE);
     let [tau, tau_ext] = values.read([Var::Tau, Var::TauExt]);

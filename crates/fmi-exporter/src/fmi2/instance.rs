@@ -238,8 +238,6 @@ impl HostValue for BooleanValue {
     }
 }
 
-/// The value references of the variables a model computes: every one a
-/// host cannot set (outputs and locals) but the state derivatives.
 /// A new model in its initial state, told which interface it serves.
 fn fresh_model(spec: &ModelSpec, interface: Interface) -> Box<dyn Model> {
     let mut model = (spec.create)();
@@ -286,7 +284,7 @@ impl Instance {
             outputs_current_after_step: false,
             fmu_states: Vec::new(),
         };
-        instance.install(fresh_model(spec, interface));
+        instance.settle_model();
         instance
     }
 
@@ -296,6 +294,12 @@ impl Instance {
         // Inputs set before belong to the model replaced (or, restored, to
         // the model's saved state).
         self.model = ModelSlot { model, inputs_set: false };
+        self.settle_model();
+    }
+
+    /// Tells a model just made what it is to know before anything else: the
+    /// log categories on and the parameters.
+    fn settle_model(&mut self) {
         let model = self.model.get();
         model.set_logging(self.filter.model_mask());
         model.parameters_changed(&self.values);
@@ -566,7 +570,9 @@ impl Instance {
     /// `vrs` naming variables of type `T` but no state derivative; then
     /// reads them into `out` (of the same length) as [`Self::get`] does and
     /// returns true. Otherwise returns false having done nothing, and the
-    /// caller takes [`Self::get`], which decides and says why.
+    /// caller takes [`Self::get`], which decides and says why. The C API
+    /// runs this outside its unwinding guard: it calls no model code, and
+    /// nothing in it can panic.
     #[inline(always)]
     pub fn read_ready<T: HostValue>(&self, function: Function, vrs: &[fmi2ValueReference], out: &mut [T::C]) -> bool {
         let ready = self.allows(function) && !self.tracing() && !self.outputs_stale && self.non_finite.is_none();
@@ -855,7 +861,9 @@ impl Instance {
     /// them in `incoming` (of the same length); then stores them as
     /// [`Self::set`] does and returns true. Otherwise returns false having
     /// done nothing, and the caller takes [`Self::set`], which decides and
-    /// says why.
+    /// says why. The C API runs this outside its unwinding guard: it calls
+    /// no model code (the model hears of the inputs at its next call, see
+    /// `ModelSlot`), and nothing in it can panic.
     #[inline(always)]
     pub fn write_ready<T: HostValue>(
         &mut self,
