@@ -62,21 +62,25 @@ impl Values {
     /// Stores several values at once, each in the variable beside it.
     #[inline]
     pub fn write<V: VariableId, const N: usize>(&mut self, ids: [V; N], values: [f64; N]) {
-        let end = ids.iter().fold(0, |end, id| end.max(id.index() + 1));
-        let store = &mut self.0[..end];
+        let store = &mut self.0[..end_of(&ids)];
         for (id, value) in ids.into_iter().zip(values) {
             store[id.index()] = value;
         }
     }
 
-    /// The store up to the last of `ids`: one bounds check for them all
-    /// (with the ids constants, as at every call site, the compiler then
-    /// sees each index in range, and checks none of them again).
+    /// The store up to the last of `ids`.
     #[inline]
     fn covering<V: VariableId>(&self, ids: &[V]) -> &[f64] {
-        let end = ids.iter().fold(0, |end, id| end.max(id.index() + 1));
-        &self.0[..end]
+        &self.0[..end_of(ids)]
     }
+}
+
+/// One past the largest index of `ids`: slicing the store to it is one
+/// bounds check for them all (with the ids constants, as at every call
+/// site, the compiler then sees each index in range and checks none again).
+#[inline]
+fn end_of<V: VariableId>(ids: &[V]) -> usize {
+    ids.iter().fold(0, |end, id| end.max(id.index() + 1))
 }
 
 impl<V: VariableId> Index<V> for Values {

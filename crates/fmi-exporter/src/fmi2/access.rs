@@ -26,19 +26,20 @@ pub fn settable_in(variable: &Variable, state: InstanceState) -> bool {
     }
 }
 
-/// One state's bit in [`Access::permits`] (bits 0 to 10).
+/// One state's bit in an entry's bits (bits 0 to 10): the states in which
+/// a host may set the variable.
 #[inline]
 pub fn state_bit(state: InstanceState) -> u32 {
     1 << state as u32
 }
 
-/// One type's bit in [`Access::permits`] and [`Access::is_of`] (bits 12 to 14).
+/// One type's bit in an entry's bits (bits 12 to 14): the variable's type.
 #[inline]
 pub fn kind_bit(kind: Type) -> u32 {
     1 << (12 + kind as u32)
 }
 
-/// The bits of [`Access::flags`] that a setter collects over the values it
+/// The bits of an entry that a setter collects over the values it
 /// stores (a parameter or an input among them), and a getter over those it
 /// reads (a state derivative among them).
 pub const PARAMETER: u32 = 1 << 15;
@@ -80,25 +81,6 @@ impl Access {
         Access { low: low.max(f64::MIN), high: high.min(f64::MAX), bits }
     }
 
-    /// Whether the variable is of type `kind`.
-    #[inline]
-    pub fn is_of(&self, kind: Type) -> bool {
-        self.bits & kind_bit(kind) != 0
-    }
-
-    /// Whether a host may set the variable with a setter of type `kind` in
-    /// `state`: `wanted` is `state_bit(state) | kind_bit(kind)`.
-    #[inline]
-    pub fn permits(&self, wanted: u32) -> bool {
-        self.bits & wanted == wanted
-    }
-
-    /// [`PARAMETER`], [`INPUT`] and [`DERIVATIVE`], as they apply.
-    #[inline]
-    pub fn flags(&self) -> u32 {
-        self.bits & FLAGS
-    }
-
     /// [`Variable::check`] without the message: finite, in range, and a
     /// value of the variable's type (`kind` is the type the caller already
     /// matched, a constant in the generic setters).
@@ -132,7 +114,7 @@ impl AccessTable {
         self.0.len()
     }
 
-    /// The union of the [`Access::flags`] of `vrs` if every one of them is a
+    /// The union of the [`PARAMETER`], [`INPUT`] and [`DERIVATIVE`] bits of `vrs` if every one of them is a
     /// variable of type `kind`; `None` if one is not.
     #[inline(always)]
     pub fn readable(&self, vrs: &[u32], kind: Type) -> Option<u32> {
@@ -145,7 +127,7 @@ impl AccessTable {
         (all & kind_bit(kind) != 0).then_some(any & FLAGS)
     }
 
-    /// The union of the [`Access::flags`] of `vrs` if a host may set every
+    /// The union of the [`PARAMETER`], [`INPUT`] and [`DERIVATIVE`] bits of `vrs` if a host may set every
     /// one of them to the value beside it (`values`, as stored) with a
     /// setter of type `kind` in `state` (`wanted` is `state_bit(state) |
     /// kind_bit(kind)`); `None` if it may not set one of them.
@@ -245,8 +227,11 @@ mod tests {
         ];
         for variable in &variables {
             let access = Access::of(variable);
+            // The table's checks, as a getter and a setter run them, on a
+            // table of this variable alone (value reference 0).
+            let table = AccessTable(Box::new([access]));
             for kind in [Type::Real, Type::Integer, Type::Boolean] {
-                assert_eq!(access.is_of(kind), variable.kind == kind);
+                assert_eq!(table.readable(&[0], kind).is_some(), variable.kind == kind);
             }
             for value in values {
                 assert_eq!(
@@ -256,20 +241,27 @@ mod tests {
                     variable.name
                 );
             }
+            let admitted = values.into_iter().find(|&v| access.admits(v, variable.kind)).expect("a valid value");
             for state in InstanceState::ALL {
                 for kind in [Type::Real, Type::Integer, Type::Boolean] {
                     let permitted = settable_in(variable, state) && variable.kind == kind;
+                    let wanted = state_bit(state) | kind_bit(kind);
+                    let settable = table.settable(&[0], [admitted].into_iter(), wanted, kind);
+                    assert_eq!(settable.is_some(), permitted, "{} in {state:?}", variable.name);
+                    let mut store = [f64::NAN];
+                    let stored = table.store_inputs(&mut store, &[0], [admitted].into_iter(), wanted, kind);
                     assert_eq!(
-                        access.permits(state_bit(state) | kind_bit(kind)),
-                        permitted,
+                        stored,
+                        permitted && variable.causality == Causality::Input,
                         "{} in {state:?}",
                         variable.name
                     );
                 }
             }
-            assert_eq!(access.flags() & PARAMETER != 0, variable.causality == Causality::Parameter);
-            assert_eq!(access.flags() & INPUT != 0, variable.causality == Causality::Input);
-            assert_eq!(access.flags() & DERIVATIVE != 0, variable.derivative_of.is_some());
+            let flags = table.readable(&[0], variable.kind).expect("its own type");
+            assert_eq!(flags & PARAMETER != 0, variable.causality == Causality::Parameter);
+            assert_eq!(flags & INPUT != 0, variable.causality == Causality::Input);
+            assert_eq!(flags & DERIVATIVE != 0, variable.derivative_of.is_some());
         }
     }
 
