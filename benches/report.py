@@ -175,6 +175,9 @@ def perf_categories(path: Path) -> list[tuple[str, float, list[tuple[float, str]
 # and scripts/setup-python; scripts/bench runs them all).
 C_HOST_BUILD = (
     ".venv/bin/python benches/c_host/prepare.py target/bench/c_host && "
+    "cargo build --release --lib --features unchecked-floor --target-dir target/bench-floor && "
+    ".venv/bin/python benches/c_host/prepare.py target/bench/c_host_unchecked "
+    "--binary target/bench-floor/release/libflexjoint_fmu.so && "
     "cc -O3 -Idist/include -o target/bench/closed_loop_cost benches/c_host/closed_loop_cost.c -ldl -lm"
 )
 # Issue 15: the closed loop from a C host within this factor of plain C.
@@ -182,10 +185,13 @@ C_HOST_TARGET = 1.5
 COMMANDS = {
     "step_cost": "cargo bench --bench step_cost -- --json target/bench/step_cost.json",
     "step_counts": "cargo bench --bench step_counts -- --json target/bench/step_counts.json",
-    "c_host": f"{C_HOST_BUILD} && target/bench/closed_loop_cost target/bench/c_host 101",
+    "c_host": (
+        f"{C_HOST_BUILD} && target/bench/closed_loop_cost target/bench/c_host 101 "
+        "--unchecked target/bench/c_host_unchecked"
+    ),
     "c_host_instructions": (
         ".venv/bin/python benches/c_host/instructions.py target/bench/closed_loop_cost target/bench/c_host "
-        "target/bench/c_host_instructions.json"
+        "target/bench/c_host_instructions.json target/bench/c_host_unchecked"
     ),
     "perf": (
         "perf record -F 4999 -o target/bench/perf-loop.data <the step_cost executable, from cargo bench --bench "
@@ -193,6 +199,57 @@ COMMANDS = {
     ),
     "host_cost": ".venv/bin/python study/host_cost.py --rust target/bench/step_cost.json --json target/bench/host_cost.json",
 }
+
+
+def why_missed(c_host: dict, instructions: dict, laws: list[tuple[str, str]]) -> str:
+    """The paragraph on why the C host's target is missed, from the checked,
+    unchecked and plain-C variants."""
+    timed = {key: c_host["controllers"][key] for key, _ in laws}
+    counted = {key: instructions["controllers"][key] for key, _ in laws}
+    syn_parts = counted["synergetic"]["gauss_seidel"]["per_step_by_part"]
+    syn_plain = counted["synergetic"]["plain_c"]["per_step_by_part"]
+    models = (
+        f"the models' instructions, {syn_parts['models'] / syn_plain['host loop']:.1f} times plain C's own for the "
+        "synergetic loop: reading and writing the value store, the five outputs the law gives, the sub-step and "
+        "finiteness checks of RK4"
+    )
+    if not all("gauss_seidel_unchecked" in timed[key] for key in timed):
+        return (
+            f"**Why {C_HOST_TARGET:g}× is missed.** The FMUs' step does plain C's arithmetic ({models}) and "
+            f"beside it the FMI layer's {syn_parts['FMI layer']:,.0f} instructions of eight calls (synergetic, "
+            "Gauss-Seidel). (This run had no unchecked floor to split the two.)"
+        )
+
+    def each(text) -> str:
+        return " and ".join(text(key, timed[key]) for key, _ in laws)
+
+    floor_parts = counted["synergetic"]["gauss_seidel_unchecked"]["per_step_by_part"]
+    allowed = {key: C_HOST_TARGET * v["plain_c"]["best_ns"] for key, v in timed.items()}
+    below_floor = [fmu for key, fmu in laws if timed[key]["gauss_seidel_unchecked"]["best_ns"] > allowed[key]]
+    same_q1 = all(v["gauss_seidel_unchecked"]["final_q1"] == v["gauss_seidel"]["final_q1"] for v in timed.values())
+    verdict = (
+        f"for the {' and the '.join(below_floor)} the target lies below what the FMUs cost with no check at all"
+        if below_floor
+        else "with no check at all the FMUs would meet it"
+    )
+    return (
+        f"**Why {C_HOST_TARGET:g}× is missed.** Without any check (*Gauss-Seidel, no checks*) the same FMUs take "
+        + each(lambda k, v: f"{ns(v['gauss_seidel_unchecked']['best_ns'])} ({v['gauss_seidel_unchecked']['ratio_best']:.2f}×)")
+        + " per step (synergetic and sliding mode), "
+        + ("with the same final q1 as the checked binaries" if same_q1 else "**with another final q1 than the checked binaries**")
+        + ": the checks cost "
+        + each(lambda k, v: ns(v["gauss_seidel"]["best_ns"] - v["gauss_seidel_unchecked"]["best_ns"]))
+        + f" per step, {syn_parts['FMI layer'] - floor_parts['FMI layer']:,.0f} of the FMI layer's "
+        f"{syn_parts['FMI layer']:,.0f} instructions (synergetic). {C_HOST_TARGET:g}× plain C allows "
+        + each(lambda k, v: ns(allowed[k]))
+        + f": {verdict}. What the floor costs above plain C comes from the models' arithmetic ({models}), from "
+        f"the {floor_parts['FMI layer']:,.0f} instructions that eight calls take even unchecked (copying values, "
+        "the models' virtual calls), and from the split itself: plain C overlaps the law with the plant's sines, "
+        "and with its RK4 step made to wait for the law (*plain C, law first*) it takes "
+        + each(lambda k, v: f"{ns(v['plain_c_law_first']['best_ns'])} ({v['plain_c_law_first']['ratio_best']:.2f}×)")
+        + ", while in the FMUs the law and the plant's step are separate calls hundreds of instructions apart. "
+        f"So {C_HOST_TARGET:g}× needs faster arithmetic in the models, not cheaper checks alone."
+    )
 
 
 def reproduce(*keys: str) -> str:
@@ -325,12 +382,16 @@ def main() -> None:
         for order, label in orders:
             best = variants[order]["ratio_best"]
             excess = variants[order]["best_ns"] - C_HOST_TARGET * variants["plain_c"]["best_ns"]
+            floor = variants.get("gauss_seidel_unchecked") if order == "gauss_seidel" else None
+            missed = f"**missed** by {100 * (best / C_HOST_TARGET - 1):.0f} % ({ns(excess)} per step too many)"
+            if floor:
+                missed += f"; the same loop without any check: {floor['ratio_best']:.2f}×"
             rows.append(
                 [
                     f"closed-loop step from a C host, {label}, ≤ {C_HOST_TARGET:g}× the same arithmetic in plain C -O3 ({fmu})",
                     f"{best:.2f}× (best of {c_host['rounds']} rounds: {ns(variants[order]['best_ns'])} vs "
                     f"{ns(variants['plain_c']['best_ns'])}; medians {variants[order]['ratio_median']:.2f}×)",
-                    "met" if best <= C_HOST_TARGET else f"**missed** by {100 * (best / C_HOST_TARGET - 1):.0f} % ({ns(excess)} per step too many)",
+                    "met" if best <= C_HOST_TARGET else missed,
                 ]
             )
     allocations = sum(r["run"]["allocations"] + r["run"]["reallocations"] for r in counts["closed_loop"])
@@ -510,7 +571,15 @@ def main() -> None:
         "benchmark from `docs/DERIVATION.md`, with the parameters (plant, gains, reference) read at run time "
         "as the FMUs read theirs; the ratios are to it. The same C with the parameters as compile-time "
         "constants is shown for reference: the compiler folds them (a division by I = 1 vanishes, K / T3 is "
-        "worked out at compile time), less arithmetic than any parameterised code does. "
+        "worked out at compile time), less arithmetic than any parameterised code does. Two more variants "
+        "show where the time goes. *Plain C, law first*: plain C with the RK4 step made to wait for the law "
+        "(x1 += 0 × tau, which changes no value); in one short loop the CPU otherwise works on the law and "
+        "on the plant's sines at once, since those sines do not depend on the torque. *Gauss-Seidel, no "
+        "checks*: the Gauss-Seidel loop on the same FMUs' binary built with the feature `unchecked-floor` "
+        "(`crates/fmi-exporter/src/fmi2/instance/unchecked_floor.rs`), whose `fmi2GetReal`, `fmi2SetReal` and "
+        "`fmi2DoStep` copy values and call the model with no check at all (no instance, state, value "
+        "reference, range, finiteness or time check, no unwinding guard): the floor of an FMU step, a "
+        "measuring instrument that no `.fmu` carries (the packager refuses to build with the feature). "
         f"Each round runs {c_host['steps_per_round']:,} steps of every variant in turn (fresh instances each "
         f"round, instantiation not timed); best and median over {c_host['rounds']} rounds, whose spread shows "
         "how much the shared machine's load hit them (the best round is the least disturbed)."
@@ -522,6 +591,8 @@ def main() -> None:
         "project_order": "project's order",
         "plain_c": "plain C -O3",
         "plain_c_constants": "plain C -O3, parameters as constants",
+        "plain_c_law_first": "plain C -O3, law first",
+        "gauss_seidel_unchecked": "Gauss-Seidel, no checks",
     }
     for key, fmu in laws:
         for variant, v in c_host["controllers"][key].items():
@@ -558,7 +629,9 @@ def main() -> None:
         parts = list(instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"])
         rows = []
         for key, fmu in laws:
-            for variant in ("gauss_seidel", "plain_c"):
+            for variant in ("gauss_seidel", "gauss_seidel_unchecked", "plain_c"):
+                if variant not in instructions["controllers"][key]:
+                    continue
                 by_part = instructions["controllers"][key][variant]["per_step_by_part"]
                 rows.append([fmu, names[variant]] + [f"{by_part[p]:,.0f}" for p in parts])
         say(
@@ -572,22 +645,7 @@ def main() -> None:
         say("")
         say(table(["controller", "variant"] + parts, rows))
         say("")
-        syn_parts = instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"]
-        syn_plain = instructions["controllers"]["synergetic"]["plain_c"]["per_step_by_part"]
-        say(
-            f"**Why {C_HOST_TARGET:g}× is missed.** Plain C's step is short and waits on its arithmetic: "
-            "the law's and the plant's chains of divisions and sines, one after the other, at a low rate of "
-            "instructions. The FMUs' step does the same arithmetic (the models' instructions above, "
-            f"{syn_parts['models'] / syn_plain['host loop']:.1f} times plain C's own for the synergetic loop: "
-            "reading and writing the value store, the five outputs the law gives, the sub-step and "
-            f"finiteness checks of RK4) and beside it the FMI layer's {syn_parts['FMI layer']:,.0f} instructions "
-            "of eight calls (synergetic, Gauss-Seidel): each call checks its instance, the state machine and "
-            "every value reference, and each set value its type, state and range; each step keeps what it "
-            "computes and scans it for non-finite values. Most of that work depends on the values the arithmetic "
-            "produces, so it runs between the arithmetic's chains more than beside them, and the step's time "
-            "comes close to the sum of the two: within 1.5× the FMI layer's share of the time would have to be "
-            "under half of plain C's whole step, while the models' arithmetic matched plain C's."
-        )
+        say(why_missed(c_host, instructions, laws))
         say("")
     syn = c_host["controllers"]["synergetic"]
     say(

@@ -13,19 +13,30 @@
  *                 computed here directly, with the parameters read at run
  *                 time: the floor an FMU cannot beat (ratios are to it);
  *   plain-c-constants  the same with the parameters as compile-time
- *                 constants, which the compiler folds (for reference).
+ *                 constants, which the compiler folds (for reference);
+ *   plain-c-law-first  plain C with the RK4 step made to wait for the law
+ *                 (x1 += 0 * tau, which changes no value): what plain C
+ *                 costs when the CPU cannot work on the law and the plant's
+ *                 sines at once, as it can in one short loop (for reference);
+ *   gauss-seidel-unchecked  the Gauss-Seidel loop on the binaries in
+ *                 <unchecked-dir>, built with the feature unchecked-floor:
+ *                 get, set and doStep without any check, the floor of an FMU
+ *                 step (for reference; only if that directory is given).
  *
  * Every variant runs the paper's tracking case (the FMUs' defaults: sin(0.5 t)
  * from rest) for STEPS steps per round; rounds interleave the variants so
  * that the machine's load hits all alike. Prints one JSON object.
  *
- * Usage: closed_loop_cost <fmu-dir> <rounds> [<controller>], where <fmu-dir> holds, per
- * model, <Model>/binaries/linux64/<Model>.so (extracted from the .fmu) and
- * <Model>/interface.txt ("guid <GUID>" and "vr <name> <value reference>"
- * lines, written from modelDescription.xml by scripts/bench); <controller>
- * (synergetic or sliding_mode) runs that one only. The three loops are
- * functions of their own (noinline), so that callgrind can count the
- * instructions of each: valgrind --tool=callgrind --toggle-collect=<loop>.
+ * Usage: closed_loop_cost <fmu-dir> <rounds> [<controller>] [--unchecked <unchecked-dir>],
+ * where <fmu-dir> holds, per model, <Model>/binaries/linux64/<Model>.so
+ * (extracted from the .fmu) and <Model>/interface.txt ("guid <GUID>" and
+ * "vr <name> <value reference>" lines, written from modelDescription.xml by
+ * benches/c_host/prepare.py); <unchecked-dir> the same with the unchecked
+ * binaries; <controller> (synergetic or sliding_mode) runs that one only.
+ * The loops are functions of their own (noinline), so that callgrind can
+ * count the instructions of each: valgrind --tool=callgrind
+ * --toggle-collect=<loop> (the unchecked variant runs gauss_seidel_loop too:
+ * count it by giving <unchecked-dir> as <fmu-dir>).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -150,23 +161,31 @@ static inline double sliding_mode(const Parameters *q, const double x[4], const 
     return limit(tau_cmd, q->tau_max);
 }
 
-/* The whole closed loop in plain C; returns the final q1 (kept live). */
-static inline __attribute__((always_inline)) double closed_loop(const Parameters *q, int sliding) {
+/* The whole closed loop in plain C; returns the final q1 (kept live). With
+ * law_first, the RK4 step waits for the law: x1 + 0 * tau is x1 for any
+ * finite tau, but the compiler must keep it and the CPU must wait for it. */
+static inline __attribute__((always_inline)) double closed_loop(const Parameters *q, int sliding, int law_first) {
     double x[4] = {0, 0, 0, 0}, r[5];
     for (int n = 0; n < STEPS; n++) {
         double t = n * H;
         reference(q, t, r);
         double tau = sliding ? sliding_mode(q, x, r) : synergetic(q, x, r);
+        if (law_first) x[0] += 0.0 * tau;
         rk4(&q->plant, x, tau, H);
     }
     return x[0];
 }
 
 /* Parameters read at run time: the comparison. */
-__attribute__((noinline)) static double plain_loop(int sliding) { return closed_loop(&runtime_parameters, sliding); }
+__attribute__((noinline)) static double plain_loop(int sliding) { return closed_loop(&runtime_parameters, sliding, 0); }
 
 /* Parameters as compile-time constants, for reference. */
-__attribute__((noinline)) static double plain_constants_loop(int sliding) { return closed_loop(&PAPER, sliding); }
+__attribute__((noinline)) static double plain_constants_loop(int sliding) { return closed_loop(&PAPER, sliding, 0); }
+
+/* Plain C with the plant's step after the law, for reference. */
+__attribute__((noinline)) static double plain_law_first_loop(int sliding) {
+    return closed_loop(&runtime_parameters, sliding, 1);
+}
 
 /* ------------------------------------------------------------------ */
 /* A host of the built FMUs */
@@ -365,21 +384,67 @@ static void summary(const Variant *v, int rounds, double *best, double *median) 
     free(sorted);
 }
 
+/* The FMUs of one directory: the reference, the plant and both controllers. */
+typedef struct {
+    Fmu reference, plant, controllers[2];
+} Fmus;
+
+static const char *CONTROLLER_MODELS[2] = {"SynergeticController", "SlidingModeController"};
+
+static void load_all(Fmus *f, const char *dir) {
+    load(&f->reference, dir, "Reference");
+    load(&f->plant, dir, "FlexibleJoint");
+    for (int i = 0; i < 2; i++) load(&f->controllers[i], dir, CONTROLLER_MODELS[i]);
+}
+
+/* The closed loop of controller i of f, its value references looked up. */
+static Loop loop_of(Fmus *f, int i) {
+    Loop loop = {.reference = &f->reference, .controller = &f->controllers[i], .plant = &f->plant};
+    const char *states[4] = {"q1", "dq1", "q2", "dq2"};
+    const char *refs[5] = {"xd", "dxd", "d2xd", "d3xd", "d4xd"};
+    for (int k = 0; k < 4; k++) loop.state_vr[k] = vr(&f->plant, states[k]);
+    for (int k = 0; k < 5; k++) loop.reference_vr[k] = vr(&f->reference, refs[k]);
+    for (int k = 0; k < 4; k++) loop.input_vr[k] = vr(loop.controller, states[k]);
+    for (int k = 0; k < 5; k++) loop.input_vr[4 + k] = vr(loop.controller, refs[k]);
+    loop.tau_vr = vr(loop.controller, "tau");
+    loop.plant_tau_vr = vr(&f->plant, "tau");
+    return loop;
+}
+
+/* One round of a loop through FMUs, fresh instances, instantiation not timed. */
+static double time_loop(Loop *loop, double (*run)(Loop *), double *final_q1) {
+    instantiate_loop(loop);
+    double started = now();
+    *final_q1 = run(loop);
+    double ns = 1e9 * (now() - started) / STEPS;
+    free_loop(loop);
+    return ns;
+}
+
+static void usage(const char *program) {
+    fprintf(stderr, "usage: %s <fmu-dir> <rounds> [synergetic|sliding_mode] [--unchecked <unchecked-dir>]\n", program);
+    exit(2);
+}
+
 int main(int argc, char **argv) {
-    if (argc != 3 && argc != 4) {
-        fprintf(stderr, "usage: %s <fmu-dir> <rounds> [synergetic|sliding_mode]\n", argv[0]);
-        return 2;
+    if (argc < 3) usage(argv[0]);
+    const char *only = NULL, *unchecked_dir = NULL;
+    for (int a = 3; a < argc; a++) {
+        if (strcmp(argv[a], "--unchecked") == 0 && a + 1 < argc)
+            unchecked_dir = argv[++a];
+        else if (!only && argv[a][0] != '-')
+            only = argv[a];
+        else
+            usage(argv[0]);
     }
-    const char *only = argc == 4 ? argv[3] : NULL;
     int rounds = atoi(argv[2]);
     if (rounds < 1) rounds = 1;
-    Fmu reference, plant, controllers[2];
-    const char *controller_names[2] = {"SynergeticController", "SlidingModeController"};
     const char *labels[2] = {"synergetic", "sliding_mode"};
     runtime_parameters = PAPER;
-    load(&reference, argv[1], "Reference");
-    load(&plant, argv[1], "FlexibleJoint");
-    for (int i = 0; i < 2; i++) load(&controllers[i], argv[1], controller_names[i]);
+    static Fmus fmus, unchecked;
+    load_all(&fmus, argv[1]);
+    if (unchecked_dir) load_all(&unchecked, unchecked_dir);
+    Fmu plant = fmus.plant;
 
     /* One instantiation timed on its own: the first in the process. */
     double t0 = now();
@@ -399,46 +464,39 @@ int main(int argc, char **argv) {
     int printed = 0;
     for (int i = 0; i < 2; i++) {
         if (only && strcmp(only, labels[i]) != 0) continue;
-        Loop loop = {.reference = &reference, .controller = &controllers[i], .plant = &plant};
-        const char *states[4] = {"q1", "dq1", "q2", "dq2"};
-        const char *refs[5] = {"xd", "dxd", "d2xd", "d3xd", "d4xd"};
-        for (int k = 0; k < 4; k++) loop.state_vr[k] = vr(&plant, states[k]);
-        for (int k = 0; k < 5; k++) loop.reference_vr[k] = vr(&reference, refs[k]);
-        for (int k = 0; k < 4; k++) loop.input_vr[k] = vr(&controllers[i], states[k]);
-        for (int k = 0; k < 5; k++) loop.input_vr[4 + k] = vr(&controllers[i], refs[k]);
-        loop.tau_vr = vr(&controllers[i], "tau");
-        loop.plant_tau_vr = vr(&plant, "tau");
+        Loop loop = loop_of(&fmus, i);
+        Loop unchecked_loop = unchecked_dir ? loop_of(&unchecked, i) : loop;
 
-        enum { VARIANTS = 4 };
-        Variant variants[VARIANTS] = {
-            {.name = "gauss_seidel"}, {.name = "project_order"}, {.name = "plain_c"}, {.name = "plain_c_constants"}};
-        for (int v = 0; v < VARIANTS; v++) variants[v].ns = calloc(rounds, sizeof(double));
+        enum { PLAIN_C = 2, VARIANTS = 6 };
+        Variant variants[VARIANTS] = {{.name = "gauss_seidel"},      {.name = "project_order"},
+                                      {.name = "plain_c"},           {.name = "plain_c_constants"},
+                                      {.name = "plain_c_law_first"}, {.name = "gauss_seidel_unchecked"}};
+        int variant_count = unchecked_dir ? VARIANTS : VARIANTS - 1;
+        for (int v = 0; v < variant_count; v++) variants[v].ns = calloc(rounds, sizeof(double));
         for (int round = 0; round < rounds; round++) {
-            for (int v = 0; v < VARIANTS; v++) {
-                double started;
-                if (v < 2) {
-                    instantiate_loop(&loop);
+            for (int v = 0; v < variant_count; v++) {
+                double *ns = &variants[v].ns[round], *q1 = &variants[v].final_q1, started;
+                switch (v) {
+                case 0: *ns = time_loop(&loop, gauss_seidel_loop, q1); break;
+                case 1: *ns = time_loop(&loop, project_loop, q1); break;
+                case 5: *ns = time_loop(&unchecked_loop, gauss_seidel_loop, q1); break;
+                default:
                     started = now();
-                    variants[v].final_q1 = v == 0 ? gauss_seidel_loop(&loop) : project_loop(&loop);
-                    variants[v].ns[round] = 1e9 * (now() - started) / STEPS;
-                    free_loop(&loop);
-                } else {
-                    started = now();
-                    variants[v].final_q1 = v == 2 ? plain_loop(i) : plain_constants_loop(i);
-                    variants[v].ns[round] = 1e9 * (now() - started) / STEPS;
+                    *q1 = v == 2 ? plain_loop(i) : v == 3 ? plain_constants_loop(i) : plain_law_first_loop(i);
+                    *ns = 1e9 * (now() - started) / STEPS;
                 }
             }
         }
         double plain_best, plain_median;
-        summary(&variants[2], rounds, &plain_best, &plain_median);
+        summary(&variants[PLAIN_C], rounds, &plain_best, &plain_median);
         printf("%s    \"%s\": {\n", printed++ ? ",\n" : "", labels[i]);
-        for (int v = 0; v < VARIANTS; v++) {
+        for (int v = 0; v < variant_count; v++) {
             double best, median;
             summary(&variants[v], rounds, &best, &median);
             printf("      \"%s\": {\"best_ns\": %.2f, \"median_ns\": %.2f, \"ratio_best\": %.3f, "
                    "\"ratio_median\": %.3f, \"final_q1\": %.17g}%s\n",
                    variants[v].name, best, median, best / plain_best, median / plain_median, variants[v].final_q1,
-                   v < VARIANTS - 1 ? "," : "");
+                   v < variant_count - 1 ? "," : "");
             free(variants[v].ns);
         }
         printf("    }");

@@ -2,14 +2,16 @@
 machine's load cannot move, beside the timings of closed_loop_cost.c.
 
 For each controller and each loop of closed_loop_cost.c (gauss_seidel_loop,
-project_loop, plain_loop, plain_constants_loop), runs one round under
+project_loop, plain_loop, plain_constants_loop, plain_law_first_loop, and
+gauss_seidel_loop on the unchecked binaries if their directory is given),
+runs one round under
 `valgrind --tool=callgrind --toggle-collect=<loop>`, so that only the
 instructions executed inside that loop (the FMI calls and everything under
 them, or the plain C arithmetic) are counted, and divides by the steps of
 the round; and splits each count by the part of the code that executes it
 (the host's loop, the FMI layer, the models, libm). Writes JSON.
 
-Usage: instructions.py <closed_loop_cost binary> <fmu-dir> <out.json>
+Usage: instructions.py <closed_loop_cost binary> <fmu-dir> <out.json> [<unchecked-dir>]
 """
 from __future__ import annotations
 
@@ -26,7 +28,11 @@ LOOPS = {
     "project_order": "project_loop",
     "plain_c": "plain_loop",
     "plain_c_constants": "plain_constants_loop",
+    "plain_c_law_first": "plain_law_first_loop",
 }
+# The unchecked binaries' Gauss-Seidel loop: gauss_seidel_loop run with their
+# directory as the FMU directory.
+UNCHECKED = ("gauss_seidel_unchecked", "gauss_seidel_loop")
 CONTROLLERS = ("synergetic", "sliding_mode")
 
 
@@ -104,22 +110,25 @@ def count(binary: str, fmu_dir: str, controller: str, function: str) -> tuple[in
         return int(totals.group(1)), steps, parts
 
 
-def main(binary: str, fmu_dir: str, output: Path) -> None:
+def main(binary: str, fmu_dir: str, output: Path, unchecked_dir: str | None) -> None:
     if not shutil.which("valgrind"):
         raise SystemExit("valgrind is not installed")
     version = subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()
     result: dict = {"valgrind": version, "controllers": {}}
     for controller in CONTROLLERS:
         per_loop = {}
-        for name, function in LOOPS.items():
-            instructions, steps, parts = count(binary, fmu_dir, controller, function)
+        runs = [(name, function, fmu_dir) for name, function in LOOPS.items()]
+        if unchecked_dir:
+            runs.append((*UNCHECKED, unchecked_dir))
+        for name, function, directory in runs:
+            instructions, steps, parts = count(binary, directory, controller, function)
             per_loop[name] = {
                 "instructions": instructions,
                 "steps": steps,
                 "per_step": instructions / steps,
                 "per_step_by_part": {p: n / steps for p, n in parts.items()},
             }
-        for name in LOOPS:
+        for name in per_loop:
             per_loop[name]["ratio"] = per_loop[name]["per_step"] / per_loop["plain_c"]["per_step"]
         result["controllers"][controller] = per_loop
     output.write_text(json.dumps(result, indent=2) + "\n")
@@ -127,4 +136,6 @@ def main(binary: str, fmu_dir: str, output: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2], Path(sys.argv[3]))
+    if len(sys.argv) not in (4, 5):
+        raise SystemExit(__doc__)
+    main(sys.argv[1], sys.argv[2], Path(sys.argv[3]), sys.argv[4] if len(sys.argv) == 5 else None)

@@ -1,7 +1,12 @@
 """Extracts the built FMUs for the C benchmark host (closed_loop_cost.c):
 dist/<Model>.fmu into <out>/<Model>/, with <Model>/interface.txt holding the
 GUID and every variable's value reference, read from the FMU's own
-modelDescription.xml (the C host parses no XML)."""
+modelDescription.xml (the C host parses no XML). With --binary <library>,
+each model's binaries/linux64/<Model>.so is replaced by that library (the
+unchecked floor of scripts/bench, which is never packaged).
+
+Usage: prepare.py <out> [--binary <library>]"""
+import shutil
 import sys
 from pathlib import Path
 
@@ -11,7 +16,7 @@ REPO = Path(__file__).resolve().parents[2]
 MODELS = ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference")
 
 
-def main(out: Path) -> None:
+def main(out: Path, binary: Path | None) -> None:
     for model in MODELS:
         fmu = REPO / "dist" / f"{model}.fmu"
         target = out / model
@@ -20,7 +25,15 @@ def main(out: Path) -> None:
         lines = [f"guid {description.guid}"]
         lines += [f"vr {v.name} {v.valueReference}" for v in description.modelVariables]
         (target / "interface.txt").write_text("\n".join(lines) + "\n")
+        if binary:
+            shutil.copyfile(binary, target / "binaries" / "linux64" / f"{model}.so")
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]))
+    arguments = sys.argv[1:]
+    if len(arguments) == 1:
+        main(Path(arguments[0]), None)
+    elif len(arguments) == 3 and arguments[1] == "--binary":
+        main(Path(arguments[0]), Path(arguments[2]))
+    else:
+        raise SystemExit(__doc__)

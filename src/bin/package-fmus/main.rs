@@ -19,6 +19,13 @@
 //! platform folder of what it is (`x86_64-linux`, `x86_64-windows`,
 //! `aarch64-linux`) of every `<out>/fmi3/<Model>.fmu` (not with `--fmi2-only`).
 
+// An FMU binary without its checks is a benchmark's instrument, never a
+// product (the feature's comment in Cargo.toml).
+#[cfg(feature = "unchecked-floor")]
+compile_error!(
+    "package-fmus does not build with the feature unchecked-floor: no .fmu may carry a binary without its checks"
+);
+
 use flexjoint_fmu::{models, ssp};
 use fmi_exporter::fmi2::xml;
 use fmi_exporter::package::{Binary, Standard};

@@ -555,12 +555,16 @@ unsafe fn set_in_full<T: HostValue>(
 }
 
 #[unsafe(no_mangle)]
+#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    #[cfg(feature = "unchecked-floor")]
+    // SAFETY: the benchmark's host only (see the module).
+    return unsafe { super::instance::unchecked_floor::get_real(c, vr, nvr, value) };
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
@@ -636,12 +640,16 @@ pub unsafe extern "C" fn fmi2GetString(
 }
 
 #[unsafe(no_mangle)]
+#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
+    #[cfg(feature = "unchecked-floor")]
+    // SAFETY: the benchmark's host only (see the module).
+    return unsafe { super::instance::unchecked_floor::set_real(c, vr, nvr, value) };
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
@@ -976,12 +984,16 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 // Stepping and status
 
 #[unsafe(no_mangle)]
+#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
+    #[cfg(feature = "unchecked-floor")]
+    // SAFETY: the benchmark's host only (see the module).
+    return unsafe { super::instance::unchecked_floor::do_step(c, currentCommunicationPoint, communicationStepSize) };
     let _ = noSetFMUStatePriorToCurrentPoint;
     let arguments = move |_| {
         format!(

@@ -19,6 +19,8 @@ use crate::variables::{Causality, Dependencies, Initial, Type, Variability, Vari
 use std::ffi::{CString, c_char, c_void};
 
 mod model_exchange;
+#[cfg(feature = "unchecked-floor")]
+pub mod unchecked_floor;
 pub use model_exchange::DiscreteStatesUpdate;
 
 /// Written into every live instance and cleared when it is freed, so that a
