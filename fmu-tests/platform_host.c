@@ -1,17 +1,21 @@
-/* A minimal FMI 2.0 co-simulation master in C, one source for every platform
- * the FMUs ship (linux64, win64 under Wine, aarch64 Linux under qemu), so
- * that each platform's binary runs through the same host code, built by
- * that platform's C compiler. fmu-tests/test_platforms.py builds and runs it.
+/* A minimal FMI 2.0 and FMI 3.0 co-simulation master in C, one source for
+ * every platform the FMUs ship (linux64, win64 under Wine, aarch64 Linux
+ * under qemu), so that each platform's binary runs through the same host
+ * code, built by that platform's C compiler. fmu-tests/test_platforms.py
+ * builds and runs it.
  *
  *   platform_host loop SPEC     the closed loop Reference -> controller -> plant
+ *   platform_host loop3 SPEC    the same loop through the fmi3 functions
+ *                               (SPEC names the FMI 3.0 FMUs' libraries and tokens)
  *   platform_host probes SPEC   misuse probes on the plant
+ *   platform_host probes3 SPEC  the same probes through the fmi3 functions
  *   platform_host save SPEC     the plant's serialized FMU state after `steps` steps
  *   platform_host restore SPEC  deserializes `state` and steps on
  *
  * SPEC is a text file of whitespace-separated words (written by the test,
  * which reads every value reference from the FMU's modelDescription.xml):
  *   library ROLE PATH       ROLE: reference, controller or plant
- *   guid ROLE GUID
+ *   guid ROLE GUID          (FMI 3.0: the instantiation token)
  *   set ROLE real|integer|boolean VR VALUE     a parameter, before initialization
  *   initial VR VALUE        the plant's initial state (see set_initial_state)
  *   plant_outputs N VR...   reference_outputs N VR...
@@ -30,6 +34,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "fmi3Functions.h"
 
 #ifdef _WIN32
 #include <windows.h>
@@ -115,6 +120,12 @@ static void print_double(double x) {
 static char last_message[2048];
 static int messages_logged;
 
+static void keep_message(void) {
+    for (char *c = last_message; *c; c++)
+        if (*c == '\n' || *c == '\r') *c = ' ';
+    messages_logged++;
+}
+
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
                    fmi2String format, ...) {
     (void)env, (void)name, (void)status, (void)category;
@@ -122,9 +133,14 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     va_start(args, format);
     vsnprintf(last_message, sizeof last_message, format, args);
     va_end(args);
-    for (char *c = last_message; *c; c++)
-        if (*c == '\n' || *c == '\r') *c = ' ';
-    messages_logged++;
+    keep_message();
+}
+
+/* FMI 3.0's logger: the message comes formatted. */
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+    (void)env, (void)status, (void)category;
+    snprintf(last_message, sizeof last_message, "%s", message);
+    keep_message();
 }
 
 static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
@@ -251,7 +267,8 @@ static Api load(const char *path) {
     return api;
 }
 
-static void check(fmi2Status status, const char *call) {
+/* Any standard's status: OK is 0 in both. */
+static void check(int status, const char *call) {
     if (status != fmi2OK) {
         fprintf(stderr, "platform_host: %s returned status %d; last message: %s\n", call, (int)status, last_message);
         exit(1);
@@ -296,6 +313,130 @@ static void get(const Api *api, fmi2Component c, const VrList *vrs, double *valu
     check(api->get_real(c, vrs->vr, vrs->n, values), "fmi2GetReal");
 }
 
+/* ---- the slaves of the loop, of either standard ------------------------------- */
+
+/* What the closed loop asks of its three slaves, by role. */
+typedef struct {
+    void (*start)(const Spec *spec, int role);
+    void (*get)(int role, const VrList *vrs, double *values);
+    void (*set)(int role, const fmi2ValueReference *vrs, size_t n, const double *values);
+    void (*step)(int role, double t, double h);
+    void (*finish)(int role);
+} Slaves;
+
+static Api fmi2_api[ROLES];
+static fmi2Component fmi2_instance[ROLES];
+
+static void fmi2_start(const Spec *spec, int role) {
+    fmi2_api[role] = load(spec->library[role]);
+    fmi2_instance[role] = start(&fmi2_api[role], spec, role);
+}
+static void fmi2_get(int role, const VrList *vrs, double *values) {
+    get(&fmi2_api[role], fmi2_instance[role], vrs, values);
+}
+static void fmi2_set(int role, const fmi2ValueReference *vrs, size_t n, const double *values) {
+    check(fmi2_api[role].set_real(fmi2_instance[role], vrs, n, values), "fmi2SetReal");
+}
+static void fmi2_step(int role, double t, double h) {
+    check(fmi2_api[role].do_step(fmi2_instance[role], t, h, fmi2True), "fmi2DoStep");
+}
+static void fmi2_finish(int role) {
+    check(fmi2_api[role].terminate(fmi2_instance[role]), "fmi2Terminate");
+    fmi2_api[role].free_instance(fmi2_instance[role]);
+}
+static const Slaves FMI2_SLAVES = {fmi2_start, fmi2_get, fmi2_set, fmi2_step, fmi2_finish};
+
+/* FMI 3.0: the functions the loop and the probes call. */
+typedef struct {
+    fmi3InstantiateCoSimulationTYPE *instantiate;
+    fmi3FreeInstanceTYPE *free_instance;
+    fmi3EnterInitializationModeTYPE *enter_initialization;
+    fmi3ExitInitializationModeTYPE *exit_initialization;
+    fmi3TerminateTYPE *terminate;
+    fmi3GetFloat64TYPE *get_float64;
+    fmi3SetFloat64TYPE *set_float64;
+    fmi3SetInt32TYPE *set_int32;
+    fmi3SetBooleanTYPE *set_boolean;
+    fmi3DoStepTYPE *do_step;
+} Api3;
+
+static Api3 load3(const char *path) {
+    void *library = open_library(path);
+    if (!library) fail("cannot load library", path);
+    Api3 api;
+    LOAD(instantiate, fmi3InstantiateCoSimulation);
+    LOAD(free_instance, fmi3FreeInstance);
+    LOAD(enter_initialization, fmi3EnterInitializationMode);
+    LOAD(exit_initialization, fmi3ExitInitializationMode);
+    LOAD(terminate, fmi3Terminate);
+    LOAD(get_float64, fmi3GetFloat64);
+    LOAD(set_float64, fmi3SetFloat64);
+    LOAD(set_int32, fmi3SetInt32);
+    LOAD(set_boolean, fmi3SetBoolean);
+    LOAD(do_step, fmi3DoStep);
+    return api;
+}
+
+static fmi3Instance instantiate3(const Api3 *api, const char *name, const char *token,
+                                 fmi3LogMessageCallback log_message) {
+    return api->instantiate(name, token, NULL, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0, NULL, log_message,
+                            NULL);
+}
+
+static void apply3(const Api3 *api, fmi3Instance c, const Setting *s) {
+    if (s->kind == 'r') {
+        double value = from_bits(s->bits);
+        check(api->set_float64(c, &s->vr, 1, &value, 1), "fmi3SetFloat64");
+    } else if (s->kind == 'i') {
+        fmi3Int32 value = (fmi3Int32)(int64_t)s->bits;
+        check(api->set_int32(c, &s->vr, 1, &value, 1), "fmi3SetInt32");
+    } else {
+        fmi3Boolean value = s->bits != 0;
+        check(api->set_boolean(c, &s->vr, 1, &value, 1), "fmi3SetBoolean");
+    }
+}
+
+/* As start, through FMI 3.0: instantiated, parameters and the plant's
+ * initial state set, initialized at t = 0. */
+static fmi3Instance start3(const Api3 *api, const Spec *spec, int role) {
+    fmi3Instance c = instantiate3(api, ROLE_NAMES[role], spec->guid[role], logger3);
+    if (!c) fail("fmi3InstantiateCoSimulation returned NULL", last_message);
+    for (size_t i = 0; i < spec->n_settings; i++)
+        if (spec->settings[i].role == role) apply3(api, c, &spec->settings[i]);
+    if (role == PLANT)
+        for (size_t i = 0; i < spec->n_initial; i++) apply3(api, c, &spec->initial[i]);
+    check(api->enter_initialization(c, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
+    check(api->exit_initialization(c), "fmi3ExitInitializationMode");
+    return c;
+}
+
+static Api3 fmi3_api[ROLES];
+static fmi3Instance fmi3_instance[ROLES];
+
+static void fmi3_start(const Spec *spec, int role) {
+    fmi3_api[role] = load3(spec->library[role]);
+    fmi3_instance[role] = start3(&fmi3_api[role], spec, role);
+}
+static void fmi3_get(int role, const VrList *vrs, double *values) {
+    check(fmi3_api[role].get_float64(fmi3_instance[role], vrs->vr, vrs->n, values, vrs->n), "fmi3GetFloat64");
+}
+static void fmi3_set(int role, const fmi2ValueReference *vrs, size_t n, const double *values) {
+    check(fmi3_api[role].set_float64(fmi3_instance[role], vrs, n, values, n), "fmi3SetFloat64");
+}
+static void fmi3_step(int role, double t, double h) {
+    fmi3Boolean event_handling_needed, terminate_simulation, early_return;
+    fmi3Float64 last_successful_time;
+    check(fmi3_api[role].do_step(fmi3_instance[role], t, h, fmi3True, &event_handling_needed, &terminate_simulation,
+                                 &early_return, &last_successful_time),
+          "fmi3DoStep");
+    if (terminate_simulation || early_return) fail("fmi3DoStep asked to terminate or returned early", NULL);
+}
+static void fmi3_finish(int role) {
+    check(fmi3_api[role].terminate(fmi3_instance[role]), "fmi3Terminate");
+    fmi3_api[role].free_instance(fmi3_instance[role]);
+}
+static const Slaves FMI3_SLAVES = {fmi3_start, fmi3_get, fmi3_set, fmi3_step, fmi3_finish};
+
 /* ---- the commands ---------------------------------------------------------- */
 
 /* Reference -> controller -> plant at communication points t = n h, in this
@@ -303,34 +444,28 @@ static void get(const Api *api, fmi2Component c, const VrList *vrs, double *valu
  * controller, read its outputs, give the torque (its first output) to the
  * plant, step all three. One line per point: t, state, reference, controller
  * outputs (as study/closed_loop.run logs them). */
-static int run_loop(const Spec *spec) {
-    Api api[ROLES];
-    fmi2Component c[ROLES];
-    for (int r = 0; r < ROLES; r++) api[r] = load(spec->library[r]);
-    for (int r = 0; r < ROLES; r++) c[r] = start(&api[r], spec, r);
+static int run_loop(const Spec *spec, const Slaves *slaves) {
+    for (int r = 0; r < ROLES; r++) slaves->start(spec, r);
     size_t nx = spec->plant_outputs.n, nr = spec->reference_outputs.n, nu = spec->controller_outputs.n;
     if (spec->controller_inputs.n != nx + nr) fail("controller_inputs must be plant_outputs + reference_outputs", NULL);
     double inputs[MAX_VRS], u[MAX_VRS];
     const double h = spec->step_size;
     for (long n = 0; n <= spec->steps; n++) {
         const double t = (double)n * h;
-        get(&api[PLANT], c[PLANT], &spec->plant_outputs, inputs);
-        get(&api[REFERENCE], c[REFERENCE], &spec->reference_outputs, inputs + nx);
-        check(api[CONTROLLER].set_real(c[CONTROLLER], spec->controller_inputs.vr, nx + nr, inputs), "fmi2SetReal");
-        get(&api[CONTROLLER], c[CONTROLLER], &spec->controller_outputs, u);
+        slaves->get(PLANT, &spec->plant_outputs, inputs);
+        slaves->get(REFERENCE, &spec->reference_outputs, inputs + nx);
+        slaves->set(CONTROLLER, spec->controller_inputs.vr, nx + nr, inputs);
+        slaves->get(CONTROLLER, &spec->controller_outputs, u);
         printf("row");
         print_double(t);
         for (size_t i = 0; i < nx + nr; i++) print_double(inputs[i]);
         for (size_t i = 0; i < nu; i++) print_double(u[i]);
         printf("\n");
         if (n == spec->steps) break;
-        check(api[PLANT].set_real(c[PLANT], &spec->plant_input, 1, &u[0]), "fmi2SetReal");
-        for (int r = 0; r < ROLES; r++) check(api[r].do_step(c[r], t, h, fmi2True), "fmi2DoStep");
+        slaves->set(PLANT, &spec->plant_input, 1, &u[0]);
+        for (int r = 0; r < ROLES; r++) slaves->step(r, t, h);
     }
-    for (int r = 0; r < ROLES; r++) {
-        check(api[r].terminate(c[r]), "fmi2Terminate");
-        api[r].free_instance(c[r]);
-    }
+    for (int r = 0; r < ROLES; r++) slaves->finish(r);
     return 0;
 }
 
@@ -371,6 +506,40 @@ static int run_probes(const Spec *spec) {
     report("nan-input-kept-value", memcmp(&before, &after, sizeof before) == 0 ? "unchanged" : "changed");
     report("null-value-array", status_outcome(api.get_real(c, &spec->nan_input, 1, NULL)));
     report("step-after-refusals", status_outcome(api.do_step(c, 0.0, spec->step_size, fmi2True)));
+    api.free_instance(c);
+    return 0;
+}
+
+static const char *status3_outcome(fmi3Status status) {
+    static const char *names[] = {"fmi3OK", "fmi3Warning", "fmi3Discard", "fmi3Error", "fmi3Fatal"};
+    return status >= 0 && status <= fmi3Fatal ? names[status] : "unknown-status";
+}
+
+/* The probes of run_probes that FMI 3.0 has, through its functions (its
+ * instantiation takes no callback table: no NULL-callbacks probe). */
+static int run_probes3(const Spec *spec) {
+    const Api3 api = load3(spec->library[PLANT]);
+    fmi3Instance c = instantiate3(&api, "probe", "{00000000-0000-0000-0000-000000000000}", logger3);
+    report("wrong-token", c ? "instance" : "NULL");
+    c = instantiate3(&api, "probe", spec->guid[PLANT], NULL);
+    report("null-logger", c ? "instance" : "NULL");
+    if (c) api.free_instance(c);
+
+    c = start3(&api, spec, PLANT);
+    messages_logged = 0;
+    double before, after, nan;
+    uint64_t nan_bits = 0x7ff8000000000000ull;
+    memcpy(&nan, &nan_bits, sizeof nan);
+    check(api.get_float64(c, &spec->nan_input, 1, &before, 1), "fmi3GetFloat64");
+    report("nan-input", status3_outcome(api.set_float64(c, &spec->nan_input, 1, &nan, 1)));
+    check(api.get_float64(c, &spec->nan_input, 1, &after, 1), "fmi3GetFloat64");
+    report("nan-input-kept-value", memcmp(&before, &after, sizeof before) == 0 ? "unchanged" : "changed");
+    report("null-value-array", status3_outcome(api.get_float64(c, &spec->nan_input, 1, NULL, 1)));
+    fmi3Boolean event_handling_needed, terminate_simulation, early_return;
+    fmi3Float64 last_successful_time;
+    report("step-after-refusals",
+           status3_outcome(api.do_step(c, 0.0, spec->step_size, fmi3True, &event_handling_needed, &terminate_simulation,
+                                       &early_return, &last_successful_time)));
     api.free_instance(c);
     return 0;
 }
@@ -426,13 +595,17 @@ static int run_restore(const Spec *spec) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 3) fail("usage: platform_host loop|probes|save|restore SPEC", NULL);
+    if (argc != 3) fail("usage: platform_host loop|loop3|probes|probes3|save|restore SPEC", NULL);
     const Spec *spec = read_spec(argv[2]);
     int result;
     if (strcmp(argv[1], "loop") == 0)
-        result = run_loop(spec);
+        result = run_loop(spec, &FMI2_SLAVES);
+    else if (strcmp(argv[1], "loop3") == 0)
+        result = run_loop(spec, &FMI3_SLAVES);
     else if (strcmp(argv[1], "probes") == 0)
         result = run_probes(spec);
+    else if (strcmp(argv[1], "probes3") == 0)
+        result = run_probes3(spec);
     else if (strcmp(argv[1], "save") == 0)
         result = run_save(spec);
     else if (strcmp(argv[1], "restore") == 0)

@@ -4,7 +4,10 @@ loaded from the real .fmu by the same C host (platform_host.c) built by that
 platform's C compiler. The closed loop of the paper's two cases with both
 controllers must agree with the linux64 run bit for bit; the misuse probes
 must answer alike; an FMU state serialized on one platform must restore on
-any other. The linux64 library must need no glibc newer than 2.17.
+any other. The FMI 3.0 FMUs' binaries (dist/fmi3/) run the same loop through
+the fmi3 functions on every platform, bit for bit as the FMI 2.0 loop there,
+and answer the FMI 3.0 probes alike. The linux64 library must need no glibc
+newer than 2.17.
 
 Needs what scripts/system-packages.txt installs (mingw-w64, wine64,
 gcc-aarch64-linux-gnu, qemu-user-static) and the FMUs of
@@ -49,13 +52,15 @@ LOOP_CONTROLLERS = ("smc", "synergetic_paper")
 @dataclass(frozen=True)
 class Platform:
     folder: str  # binaries/<folder>/ in the FMU
+    fmi3_folder: str  # binaries/<fmi3_folder>/ in the FMI 3.0 FMU
     extension: str
     compiler: str
     compile_flags: tuple[str, ...]
     runner: tuple[str, ...]  # prefix of the host's command line
 
     def library(self, fmu: ExtractedFMU) -> Path:
-        path = fmu.directory / "binaries" / self.folder / f"{fmu.model_identifier}.{self.extension}"
+        folder = self.fmi3_folder if fmu.model_description.fmiVersion.startswith("3.") else self.folder
+        path = fmu.directory / "binaries" / folder / f"{fmu.model_identifier}.{self.extension}"
         if not path.is_file():
             pytest.fail(f"{fmu.path.name} has no {path.relative_to(fmu.directory)}: {ALL_PLATFORMS_HINT}", pytrace=False)
         return path
@@ -67,11 +72,11 @@ class Platform:
 
 WINE = "/usr/lib/wine/wine64"  # Debian's wine64 package (the `wine` wrapper is optional)
 PLATFORMS = {
-    "linux64": Platform("linux64", "so", "cc", ("-ldl",), ()),
+    "linux64": Platform("linux64", "x86_64-linux", "so", "cc", ("-ldl",), ()),
     # Static: the host needs no mingw runtime DLL beside it.
-    "win64": Platform("win64", "dll", "x86_64-w64-mingw32-gcc", ("-static",), (WINE,)),
+    "win64": Platform("win64", "x86_64-windows", "dll", "x86_64-w64-mingw32-gcc", ("-static",), (WINE,)),
     "aarch64-linux": Platform(
-        "aarch64-linux", "so", "aarch64-linux-gnu-gcc", ("-ldl",),
+        "aarch64-linux", "aarch64-linux", "so", "aarch64-linux-gnu-gcc", ("-ldl",),
         ("qemu-aarch64-static", "-L", "/usr/aarch64-linux-gnu"),
     ),
 }
@@ -149,13 +154,21 @@ def from_hex_bits(word: str) -> float:
     return struct.unpack("<d", struct.pack("<Q", int(word, 16)))[0]
 
 
+# The host's word for a variable's type (platform_host.c reads its first letter).
+HOST_KINDS = {"Real": "real", "Float64": "real", "Integer": "integer", "Int32": "integer", "Boolean": "boolean"}
+
+
 class Spec:
-    def __init__(self):
+    """What the host is told; with fmi3, of the FMI 3.0 FMUs (dist/fmi3/),
+    for the host's loop3 and probes3."""
+
+    def __init__(self, fmi3: bool = False):
+        self.fmi3 = fmi3
         self.fmus: dict[str, ExtractedFMU] = {}
         self.lines: list[str] = []
 
     def fmu(self, role: str, model: str) -> ExtractedFMU:
-        self.fmus[role] = extracted(model)
+        self.fmus[role] = extracted(DIST / "fmi3" / f"{model}.fmu" if self.fmi3 else model)
         return self.fmus[role]
 
     def add(self, *words) -> None:
@@ -167,9 +180,9 @@ class Spec:
     def set(self, role: str, values: dict) -> None:
         fmu = self.fmus[role]
         for name, value in values.items():
-            kind = fmu.variable(name).type
-            word = hex_bits(value) if kind == "Real" else int(value)
-            self.add("set", role, kind.lower(), fmu.value_references[name], word)
+            kind = HOST_KINDS[fmu.variable(name).type]
+            word = hex_bits(value) if kind == "real" else int(value)
+            self.add("set", role, kind, fmu.value_references[name], word)
 
     def initial_state(self, x0) -> None:
         """The plant's initial state, set through INITIAL_STATE_VARIABLES."""
@@ -185,13 +198,13 @@ class Spec:
         return "\n".join(head + self.lines) + "\n"
 
 
-def loop_spec(case_name: str, controller_key: str) -> tuple[Spec, list[str]]:
+def loop_spec(case_name: str, controller_key: str, fmi3: bool = False) -> tuple[Spec, list[str]]:
     """The closed loop of a paper's case, 10 s at the case's step; returns
     the spec and the names of the columns the host prints."""
     the_scenario = scenario(CASES[case_name], CONTROLLERS[controller_key])
     controller = CONTROLLERS[controller_key].fmu
     outputs = CONTROLLER_OUTPUTS[controller]
-    spec = Spec()
+    spec = Spec(fmi3)
     reference, ctrl, plant = spec.fmu("reference", "Reference"), spec.fmu("controller", controller), spec.fmu(
         "plant", "FlexibleJoint")
     spec.set("reference", the_scenario.reference)
@@ -214,14 +227,14 @@ def rows(lines: list[str], tag: str) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # The closed loop on every platform
 
-_LOOP_RUNS: dict[tuple[str, str, str], np.ndarray] = {}
+_LOOP_RUNS: dict[tuple[str, str, str, bool], np.ndarray] = {}
 
 
-def loop_run(hosts, platform: str, case: str, controller: str, tmp_path: Path) -> np.ndarray:
-    key = (platform, case, controller)
+def loop_run(hosts, platform: str, case: str, controller: str, tmp_path: Path, fmi3: bool = False) -> np.ndarray:
+    key = (platform, case, controller, fmi3)
     if key not in _LOOP_RUNS:
-        spec, _ = loop_spec(case, controller)
-        _LOOP_RUNS[key] = rows(hosts[platform].run("loop", spec, tmp_path), "row")
+        spec, _ = loop_spec(case, controller, fmi3)
+        _LOOP_RUNS[key] = rows(hosts[platform].run("loop3" if fmi3 else "loop", spec, tmp_path), "row")
     return _LOOP_RUNS[key]
 
 
@@ -278,21 +291,34 @@ def test_closed_loop_agrees_with_linux64(hosts, tmp_path, figures, platform, cas
     )
 
 
+@pytest.mark.parametrize("platform", PLATFORMS)
+@pytest.mark.parametrize("case, controller", LOOPS, ids=[f"{c}-{k}" for c, k in LOOPS])
+def test_fmi3_binary_runs_the_loop_as_fmi2_does_on_its_platform(hosts, tmp_path, platform, case, controller):
+    # The FMI 3.0 FMU's binary for this platform, driven through fmi3GetFloat64,
+    # fmi3SetFloat64 and fmi3DoStep, gives the FMI 2.0 loop's every value bit
+    # for bit: one instance code under both standards, on every platform.
+    fmi2 = loop_run(hosts, platform, case, controller, tmp_path)
+    fmi3 = loop_run(hosts, platform, case, controller, tmp_path, fmi3=True)
+    assert fmi3.shape == fmi2.shape
+    assert np.array_equal(fmi3.view(np.uint64), fmi2.view(np.uint64)), (
+        f"{int(np.count_nonzero(fmi3.view(np.uint64) != fmi2.view(np.uint64)))} values differ")
+
+
 # ---------------------------------------------------------------------------
 # Misuse probes: NULL callbacks, no logger, wrong GUID, NaN input, NULL array
 
 
-def probe_spec() -> Spec:
-    spec = Spec()
+def probe_spec(fmi3: bool = False) -> Spec:
+    spec = Spec(fmi3)
     plant = spec.fmu("plant", "FlexibleJoint")
     spec.add("nan_input", plant.value_references["tau"])
     spec.add("step_size", hex_bits(1e-3))
     return spec
 
 
-def probes(hosts, platform: str, tmp_path: Path) -> dict[str, tuple[str, str]]:
+def probes(hosts, platform: str, tmp_path: Path, fmi3: bool = False) -> dict[str, tuple[str, str]]:
     result = {}
-    for line in hosts[platform].run("probes", probe_spec(), tmp_path):
+    for line in hosts[platform].run("probes3" if fmi3 else "probes", probe_spec(fmi3), tmp_path):
         head, _, message = line.partition(" | ")
         _, name, outcome = head.split()
         result[name] = (outcome, message)
@@ -316,6 +342,25 @@ def test_misuse_probes_on_linux64(hosts, tmp_path):
 def test_misuse_probes_answer_as_on_linux64(hosts, tmp_path, platform):
     # Same outcomes and the same messages, word for word.
     assert probes(hosts, platform, tmp_path) == probes(hosts, "linux64", tmp_path)
+
+
+def test_fmi3_misuse_probes_on_linux64(hosts, tmp_path):
+    answered = probes(hosts, "linux64", tmp_path, fmi3=True)
+    assert answered["wrong-token"][0] == "NULL"
+    assert "instantiation token" in answered["wrong-token"][1], answered["wrong-token"]
+    # No logger, no way to report anything: refused (docs/MISUSE_MATRIX_FMI3.md).
+    assert answered["null-logger"][0] == "NULL"
+    assert answered["nan-input"][0] == "fmi3Error"
+    message = answered["nan-input"][1]
+    assert "fmi3SetFloat64" in message and "tau" in message and "NaN" in message, answered["nan-input"]
+    assert answered["nan-input-kept-value"][0] == "unchanged"
+    assert answered["null-value-array"][0] == "fmi3Error"
+    assert answered["step-after-refusals"][0] == "fmi3OK"
+
+
+@pytest.mark.parametrize("platform", CROSS)
+def test_fmi3_misuse_probes_answer_as_on_linux64(hosts, tmp_path, platform):
+    assert probes(hosts, platform, tmp_path, fmi3=True) == probes(hosts, "linux64", tmp_path, fmi3=True)
 
 
 # ---------------------------------------------------------------------------
