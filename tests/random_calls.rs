@@ -28,7 +28,7 @@ use common::reference_model::*;
 use common::*;
 use fmi_exporter::fmi2::instance::Instance;
 use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::{Causality, ModelSpec, Type, Variability, Variable};
+use fmi_exporter::{Causality, Type};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::collections::BTreeMap;
@@ -995,9 +995,6 @@ mod model_exchange {
         Advance,
     }
 
-    const VALUES: [f64; 8] = [0.5, -2.0, 10.0, 0.0, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
-    const TIMES: [f64; 6] = [1e-3, 0.5, 2.0, -1.0, f64::NAN, f64::INFINITY];
-
     fn me_op() -> impl Strategy<Value = MeOp> {
         prop_oneof![
             1 => Just(MeOp::Setup),
@@ -1021,13 +1018,6 @@ mod model_exchange {
             1 => any::<u8>().prop_map(|pick| MeOp::RestoreState { pick }),
             8 => Just(MeOp::Advance),
         ]
-    }
-
-    #[derive(Clone, Debug, PartialEq)]
-    struct MePredicted {
-        state: InstanceState,
-        time: f64,
-        values: Vec<f64>,
     }
 
     /// The ME table, written from the standard independently of state.rs:
@@ -1062,41 +1052,14 @@ mod model_exchange {
     struct MeWorld {
         fmu: Fmu,
         model: &'static str,
-        predicted: MePredicted,
-        saved: Vec<(fmi2FMUstate, MePredicted)>,
-    }
-
-    impl MeWorld {
-        fn states(&self) -> Vec<(u32, u32)> {
-            self.fmu.spec.continuous_states()
-        }
-
-        /// The continuous states as the instance holds them: in
-        /// initialization mode they follow their start parameters.
-        fn predicted_states(&self) -> Vec<f64> {
-            let mut values = self.predicted.values.clone();
-            if self.predicted.state == S::InitializationMode {
-                start_state_outputs(self.fmu.spec, &mut values);
-            }
-            self.states().iter().map(|&(s, _)| values[s as usize]).collect()
-        }
-
-        fn derivatives_overflow(&self) -> bool {
-            self.states().iter().any(|&(_, d)| {
-                let predicted = Predicted {
-                    state: self.predicted.state,
-                    time: self.predicted.time,
-                    values: self.predicted.values.clone(),
-                };
-                plant_derivative_overflows(self.fmu.spec, &predicted, d)
-            })
-        }
+        predicted: Predicted,
+        saved: Vec<(fmi2FMUstate, Predicted)>,
     }
 
     fn run(world: &mut MeWorld, op: &MeOp) {
         let c = world.fmu.c;
         let state = world.predicted.state;
-        let nx = world.states().len();
+        let nx = world.fmu.spec.continuous_states().len();
         let log_start = world.fmu.log.len();
         let spec = world.fmu.spec;
         let ok = |allowed: bool| if allowed { fmi2OK } else { fmi2Error };
@@ -1141,7 +1104,7 @@ mod model_exchange {
                         ("fmi2SetTime", fmi2SetTime(c, t), fmi2OK)
                     }
                     _ => {
-                        world.predicted = MePredicted { state: S::Instantiated, ..fresh(spec) };
+                        world.predicted = Predicted::fresh(spec);
                         ("fmi2Reset", fmi2Reset(c), fmi2OK)
                     }
                 },
@@ -1176,7 +1139,7 @@ mod model_exchange {
                     ("fmi2CompletedIntegratorStep", status, want)
                 }
                 MeOp::SetTime { pick } => {
-                    let t = TIMES[pick as usize % TIMES.len()];
+                    let t = ME_TIMES[pick as usize % ME_TIMES.len()];
                     let want = ok(me_allowed(Function::SetTime, state) && t.is_finite());
                     if want == fmi2OK {
                         world.predicted.time = t;
@@ -1184,13 +1147,14 @@ mod model_exchange {
                     ("fmi2SetTime", fmi2SetTime(c, t), want)
                 }
                 MeOp::SetStates { ref values, null } => {
-                    let x: Vec<f64> = values.iter().map(|&v| VALUES[v as usize % VALUES.len()]).collect();
+                    let x: Vec<f64> =
+                        values.iter().map(|&v| ME_STATE_VALUES[v as usize % ME_STATE_VALUES.len()]).collect();
                     let valid = me_allowed(Function::SetContinuousStates, state)
                         && x.len() == nx
                         && !(null && nx > 0)
                         && x.iter().all(|v| v.is_finite());
                     if valid {
-                        for (&(s, _), &v) in world.states().iter().zip(&x) {
+                        for (&(s, _), &v) in spec.continuous_states().iter().zip(&x) {
                             world.predicted.values[s as usize] = v;
                         }
                     }
@@ -1209,13 +1173,14 @@ mod model_exchange {
                                 Function::GetNominalsOfContinuousStates,
                             ),
                         };
-                    let overflow = which == Function::GetDerivatives && world.derivatives_overflow();
+                    let overflow =
+                        which == Function::GetDerivatives && continuous_derivatives_overflow(spec, &world.predicted);
                     let valid = me_allowed(which, state) && n == nx && !(null && n > 0) && !overflow;
                     let mut out = vec![-7.0; n.max(1)];
                     let p = if null { ptr::null_mut() } else { out.as_mut_ptr() };
                     let status = f(c, p, n);
                     if status == fmi2OK && which == Function::GetContinuousStates {
-                        let predicted = world.predicted_states();
+                        let predicted = predicted_continuous_states(spec, &world.predicted);
                         assert!(
                             out[..n].iter().zip(&predicted).all(|(a, b)| a.to_bits() == b.to_bits()),
                             "{:?} vs {predicted:?}",
@@ -1233,9 +1198,7 @@ mod model_exchange {
                     ("fmi2GetEventIndicators", fmi2GetEventIndicators(c, out.as_mut_ptr(), n as usize), want)
                 }
                 MeOp::SetInput { pick } => {
-                    let inputs: Vec<&Variable> =
-                        spec.variables.iter().filter(|v| v.causality == Causality::Input).collect();
-                    let Some(v) = pick_from(&inputs, pick) else { return };
+                    let Some(&v) = pick_from(&inputs(spec), pick) else { return };
                     let value = [0.5, -2.0, f64::NAN][pick as usize % 3];
                     let valid = me_allowed(Function::SetReal, state) && value.is_finite();
                     if valid {
@@ -1244,16 +1207,9 @@ mod model_exchange {
                     ("fmi2SetReal", fmi2SetReal(c, &v.value_reference, 1, &value), ok(valid))
                 }
                 MeOp::SetTunable { pick } => {
-                    let tunable: Vec<&Variable> = spec
-                        .variables
-                        .iter()
-                        .filter(|v| v.variability == Variability::Tunable && v.kind == Type::Real)
-                        .collect();
-                    let Some(v) = pick_from(&tunable, pick) else { return };
+                    let Some(&v) = pick_from(&tunable_reals(spec), pick) else { return };
                     let value = v.start.unwrap_or(0.0);
-                    // Its own start value: valid alone and together with the others.
-                    let valid = matches!(state, S::Instantiated | S::InitializationMode | S::EventMode)
-                        && (state != S::EventMode || consistent(world.model, &world.predicted.values));
+                    let valid = me_tunable_set_valid(world.model, &world.predicted);
                     if valid {
                         world.predicted.values[v.value_reference as usize] = value;
                     }
@@ -1268,7 +1224,7 @@ mod model_exchange {
                     ("fmi2Terminate", fmi2Terminate(c), want)
                 }
                 MeOp::Reset => {
-                    world.predicted = fresh(spec);
+                    world.predicted = Predicted::fresh(spec);
                     ("fmi2Reset", fmi2Reset(c), fmi2OK)
                 }
                 MeOp::SaveState => {
@@ -1315,22 +1271,13 @@ mod model_exchange {
         }
     }
 
-    fn pick_from<T>(items: &[T], pick: u8) -> Option<&T> {
-        (!items.is_empty()).then(|| &items[pick as usize % items.len()])
-    }
-
-    fn fresh(spec: &ModelSpec) -> MePredicted {
-        let p = Predicted::fresh(spec);
-        MePredicted { state: p.state, time: p.time, values: p.values }
-    }
-
     fn run_me_sequence(model: usize, ops: &[MeOp]) {
         let before = live_allocations();
         {
             let model = MODELS[model];
             let fmu = Fmu::new_model_exchange(model);
             // Every refusal must be logged: logging on for errors.
-            let mut world = MeWorld { predicted: fresh(fmu.spec), fmu, model, saved: Vec::new() };
+            let mut world = MeWorld { predicted: Predicted::fresh(fmu.spec), fmu, model, saved: Vec::new() };
             for op in ops {
                 run(&mut world, op);
             }

@@ -14,7 +14,13 @@
 //! FMU states predicted. After every sequence the thread's live heap blocks
 //! and bytes are what they were before it.
 //!
-//! CI runs 1,000 sequences of up to 200 calls with a fixed seed. A longer run:
+//! A second test (module `model_exchange`) does the same for Model
+//! Exchange: one ME instance of a random model per sequence, FMI 3.0's ME
+//! state table (`me_allowed`), the continuous states, the time, the inputs
+//! and the parameters predicted value for value.
+//!
+//! CI runs 1,000 co-simulation and 500 Model Exchange sequences of up to 200
+//! calls with a fixed seed. A longer run:
 //!     PROPTEST_CASES=20000 cargo test --release --test random_calls_fmi3 -- --nocapture
 
 mod common;
@@ -535,4 +541,434 @@ fn random_fmi3_call_sequences_match_the_reference_model() {
         counts[4]
     );
     assert_eq!(counts[4], 0, "no call may answer fmi3Fatal");
+}
+
+// ---------------------------------------------------------------------------
+// Model Exchange: random sequences on one FMI 3.0 ME instance of a random
+// model, against FMI 3.0's Model Exchange state machine and the same error
+// policy, with the continuous states, the time and the inputs predicted
+// value for value (the FMI 2.0 sequences' ME module, through the fmi3
+// functions and FMI 3.0's rules).
+
+mod model_exchange {
+    use super::*;
+    use fmi2_host::fmi3::Fmu3;
+
+    #[derive(Clone, Debug)]
+    enum MeOp {
+        Enter,
+        Exit,
+        EnterEventMode,
+        UpdateDiscreteStates {
+            null: u8,
+        },
+        EnterContinuousTimeMode,
+        CompletedIntegratorStep {
+            null: u8,
+        },
+        SetTime {
+            pick: u8,
+        },
+        SetStates {
+            values: Vec<u8>,
+            null: bool,
+        },
+        GetStates {
+            function: u8,
+            n: u8,
+            null: bool,
+        },
+        EventIndicators {
+            n: u8,
+        },
+        SetInput {
+            pick: u8,
+        },
+        SetTunable {
+            pick: u8,
+        },
+        DoStep,
+        Terminate,
+        Reset,
+        SaveState,
+        RestoreState {
+            pick: u8,
+        },
+        /// The host's ordinary next call for the state.
+        Advance,
+    }
+
+    fn me_op() -> impl Strategy<Value = MeOp> {
+        prop_oneof![
+            1 => Just(MeOp::Enter),
+            1 => Just(MeOp::Exit),
+            2 => Just(MeOp::EnterEventMode),
+            // null: 0..6 names an output left NULL, anything else none.
+            2 => (0..30u8).prop_map(|null| MeOp::UpdateDiscreteStates { null }),
+            2 => Just(MeOp::EnterContinuousTimeMode),
+            2 => (0..10u8).prop_map(|null| MeOp::CompletedIntegratorStep { null }),
+            3 => any::<u8>().prop_map(|pick| MeOp::SetTime { pick }),
+            4 => (prop::collection::vec(any::<u8>(), 0..6), prop::bool::weighted(0.1))
+                .prop_map(|(values, null)| MeOp::SetStates { values, null }),
+            4 => (0..3u8, 0..6u8, prop::bool::weighted(0.1)).prop_map(|(function, n, null)| MeOp::GetStates { function, n, null }),
+            1 => (0..3u8).prop_map(|n| MeOp::EventIndicators { n }),
+            2 => any::<u8>().prop_map(|pick| MeOp::SetInput { pick }),
+            1 => any::<u8>().prop_map(|pick| MeOp::SetTunable { pick }),
+            1 => Just(MeOp::DoStep),
+            1 => Just(MeOp::Terminate),
+            1 => Just(MeOp::Reset),
+            1 => Just(MeOp::SaveState),
+            1 => any::<u8>().prop_map(|pick| MeOp::RestoreState { pick }),
+            8 => Just(MeOp::Advance),
+        ]
+    }
+
+    /// FMI 3.0's Model Exchange table, written from the standard (2.3, the
+    /// states' lists of allowed functions, and 3.2) independently of
+    /// state.rs: I instantiated, N initialization mode, V event mode, K
+    /// continuous-time mode, T terminated. Where it differs from FMI 2.0's
+    /// (docs/MISUSE_MATRIX_FMI3.md): fmi3EnterEventMode only from K, the
+    /// derivatives also in N, the nominals in N but not in I.
+    fn me_allowed(function: &str, state: InstanceState) -> bool {
+        let letters = match function {
+            "fmi3EnterInitializationMode" => "I",
+            "fmi3ExitInitializationMode" => "N",
+            "fmi3Terminate" | "fmi3SetTime" => "VK",
+            "fmi3EnterEventMode" => "K",
+            "fmi3UpdateDiscreteStates" | "fmi3EnterContinuousTimeMode" => "V",
+            "fmi3CompletedIntegratorStep" | "fmi3SetContinuousStates" => "K",
+            "fmi3GetContinuousStates"
+            | "fmi3GetEventIndicators"
+            | "fmi3GetContinuousStateDerivatives"
+            | "fmi3GetNominalsOfContinuousStates" => "NVKT",
+            "fmi3SetFloat64" => "INVK",
+            "fmi3DoStep" => "",
+            "fmi3Reset" | "fmi3GetFMUState" | "fmi3SetFMUState" => "INVKT",
+            other => panic!("no ME rule for {other}"),
+        };
+        letters.contains(me_letter(state))
+    }
+
+    const ME_LETTERS: [char; 5] = ['I', 'N', 'V', 'K', 'T'];
+
+    fn me_letter(state: InstanceState) -> char {
+        match state {
+            S::Instantiated => 'I',
+            S::InitializationMode => 'N',
+            S::EventMode => 'V',
+            S::ContinuousTimeMode => 'K',
+            S::Terminated => 'T',
+            other => panic!("the ME model never predicts {other:?}"),
+        }
+    }
+
+    static ME_SEQUENCES: AtomicU64 = AtomicU64::new(0);
+    static ME_CALLS: AtomicU64 = AtomicU64::new(0);
+    static ME_STATUS_COUNTS: [AtomicU64; 5] = [const { AtomicU64::new(0) }; 5];
+    /// Calls made in each predicted state (I, N, V, K, T).
+    static ME_STATE_COUNTS: [AtomicU64; 5] = [const { AtomicU64::new(0) }; 5];
+
+    struct MeWorld {
+        fmu: Fmu3,
+        predicted: Predicted,
+        saved: Vec<(fmi3FMUState, Predicted)>,
+    }
+
+    fn run(world: &mut MeWorld, op: &MeOp) {
+        let c = world.fmu.c;
+        let state = world.predicted.state;
+        let nx = world.fmu.spec.continuous_states().len();
+        let log_start = world.fmu.log.len();
+        let spec = world.fmu.spec;
+        let model = world.fmu.model;
+        let ok = |allowed: bool| if allowed { fmi2OK } else { fmi2Error };
+        let mut flags = [true; 6];
+        let mut next_event_time = -1.0f64;
+        // SAFETY: `c` is a live instance; each pointer below is valid for its
+        // call, or NULL where the operation says, which the exporter must detect.
+        let (name, got, want): (&str, fmi2Status, fmi2Status) = unsafe {
+            match *op {
+                MeOp::Enter => {
+                    let want = ok(me_allowed("fmi3EnterInitializationMode", state));
+                    if want == fmi2OK {
+                        world.predicted.state = S::InitializationMode;
+                        world.predicted.time = 0.0;
+                    }
+                    let status = fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0);
+                    ("fmi3EnterInitializationMode", status, want)
+                }
+                MeOp::Exit | MeOp::Advance if state == S::InitializationMode => {
+                    let valid = consistent(model, &world.predicted.values);
+                    if valid {
+                        world.predicted.state = S::EventMode;
+                        start_state_outputs(spec, &mut world.predicted.values);
+                    }
+                    ("fmi3ExitInitializationMode", fmi3ExitInitializationMode(c), ok(valid))
+                }
+                MeOp::Exit => ("fmi3ExitInitializationMode", fmi3ExitInitializationMode(c), fmi2Error),
+                MeOp::Advance => match state {
+                    S::Instantiated => {
+                        world.predicted.state = S::InitializationMode;
+                        world.predicted.time = 0.0;
+                        let status = fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0);
+                        ("fmi3EnterInitializationMode", status, fmi2OK)
+                    }
+                    S::EventMode => {
+                        world.predicted.state = S::ContinuousTimeMode;
+                        assert_eq!(world.fmu.update_discrete_states(), fmi2OK, "{:?}", world.fmu.log.all());
+                        ("fmi3EnterContinuousTimeMode", fmi3EnterContinuousTimeMode(c), fmi2OK)
+                    }
+                    S::ContinuousTimeMode => {
+                        let t = world.predicted.time + 1e-3;
+                        world.predicted.time = t;
+                        ("fmi3SetTime", fmi3SetTime(c, t), fmi2OK)
+                    }
+                    _ => {
+                        world.predicted = Predicted::fresh(spec);
+                        ("fmi3Reset", fmi3Reset(c), fmi2OK)
+                    }
+                },
+                MeOp::EnterEventMode => {
+                    let want = ok(me_allowed("fmi3EnterEventMode", state));
+                    if want == fmi2OK {
+                        world.predicted.state = S::EventMode;
+                    }
+                    ("fmi3EnterEventMode", fmi3EnterEventMode(c), want)
+                }
+                MeOp::UpdateDiscreteStates { null } => {
+                    let null = (null < 6).then_some(null as usize);
+                    let want = ok(me_allowed("fmi3UpdateDiscreteStates", state) && null.is_none());
+                    let [a, b, cc, d, e, _] = &mut flags;
+                    let mut outputs: [*mut bool; 6] = [a, b, cc, d, e, &mut next_event_time as *mut f64 as *mut bool];
+                    if let Some(i) = null {
+                        outputs[i] = ptr::null_mut();
+                    }
+                    let [p0, p1, p2, p3, p4, p5] = outputs;
+                    let status = fmi3UpdateDiscreteStates(c, p0, p1, p2, p3, p4, p5 as *mut f64);
+                    if status == fmi2OK {
+                        // No discrete iteration, no termination, no state change.
+                        assert_eq!(flags[..4], [false; 4], "fmi3UpdateDiscreteStates flags");
+                    } else {
+                        assert!(flags.iter().all(|f| *f) && next_event_time == -1.0, "a refused call wrote");
+                    }
+                    ("fmi3UpdateDiscreteStates", status, want)
+                }
+                MeOp::EnterContinuousTimeMode => {
+                    let want = ok(me_allowed("fmi3EnterContinuousTimeMode", state));
+                    if want == fmi2OK {
+                        world.predicted.state = S::ContinuousTimeMode;
+                    }
+                    ("fmi3EnterContinuousTimeMode", fmi3EnterContinuousTimeMode(c), want)
+                }
+                MeOp::CompletedIntegratorStep { null } => {
+                    let null = (null < 2).then_some(null);
+                    let want = ok(me_allowed("fmi3CompletedIntegratorStep", state) && null.is_none());
+                    let (mut enter, mut terminate) = (true, true);
+                    let p = if null == Some(0) { ptr::null_mut() } else { &mut enter as *mut bool };
+                    let q = if null == Some(1) { ptr::null_mut() } else { &mut terminate as *mut bool };
+                    let status = fmi3CompletedIntegratorStep(c, true, p, q);
+                    if status == fmi2OK {
+                        assert_eq!((enter, terminate), (false, false));
+                    }
+                    ("fmi3CompletedIntegratorStep", status, want)
+                }
+                MeOp::SetTime { pick } => {
+                    let t = ME_TIMES[pick as usize % ME_TIMES.len()];
+                    let want = ok(me_allowed("fmi3SetTime", state) && t.is_finite());
+                    if want == fmi2OK {
+                        world.predicted.time = t;
+                    }
+                    ("fmi3SetTime", fmi3SetTime(c, t), want)
+                }
+                MeOp::SetStates { ref values, null } => {
+                    let x: Vec<f64> =
+                        values.iter().map(|&v| ME_STATE_VALUES[v as usize % ME_STATE_VALUES.len()]).collect();
+                    let valid = me_allowed("fmi3SetContinuousStates", state)
+                        && x.len() == nx
+                        && !(null && nx > 0)
+                        && x.iter().all(|v| v.is_finite());
+                    if valid {
+                        for (&(s, _), &v) in spec.continuous_states().iter().zip(&x) {
+                            world.predicted.values[s as usize] = v;
+                        }
+                    }
+                    let p = if null { ptr::null() } else { x.as_ptr() };
+                    ("fmi3SetContinuousStates", fmi3SetContinuousStates(c, p, x.len()), ok(valid))
+                }
+                MeOp::GetStates { function, n, null } => {
+                    let n = n as usize;
+                    type Getter = unsafe extern "C" fn(fmi3Instance, *mut f64, usize) -> fmi2Status;
+                    let (name, f): (&str, Getter) = match function {
+                        0 => ("fmi3GetContinuousStates", fmi3GetContinuousStates),
+                        1 => ("fmi3GetContinuousStateDerivatives", fmi3GetContinuousStateDerivatives),
+                        _ => ("fmi3GetNominalsOfContinuousStates", fmi3GetNominalsOfContinuousStates),
+                    };
+                    let overflow = function == 1 && continuous_derivatives_overflow(spec, &world.predicted);
+                    let valid = me_allowed(name, state) && n == nx && !(null && n > 0) && !overflow;
+                    let mut out = vec![-7.0; n.max(1)];
+                    let p = if null { ptr::null_mut() } else { out.as_mut_ptr() };
+                    let status = f(c, p, n);
+                    if status == fmi2OK && function == 0 {
+                        let predicted = predicted_continuous_states(spec, &world.predicted);
+                        assert!(
+                            out[..n].iter().zip(&predicted).all(|(a, b)| a.to_bits() == b.to_bits()),
+                            "{:?} vs {predicted:?}",
+                            &out[..n]
+                        );
+                    }
+                    if status != fmi2OK {
+                        assert!(out.iter().all(|v| *v == -7.0), "a refused getter wrote");
+                    }
+                    (name, status, ok(valid))
+                }
+                MeOp::EventIndicators { n } => {
+                    let want = ok(me_allowed("fmi3GetEventIndicators", state) && n == 0);
+                    let mut out = [0.0; 2];
+                    ("fmi3GetEventIndicators", fmi3GetEventIndicators(c, out.as_mut_ptr(), n as usize), want)
+                }
+                MeOp::SetInput { pick } => {
+                    let Some(&v) = pick_from(&inputs(spec), pick) else { return };
+                    let value = [0.5, -2.0, f64::NAN][pick as usize % 3];
+                    let valid = me_allowed("fmi3SetFloat64", state) && value.is_finite();
+                    if valid {
+                        world.predicted.values[v.value_reference as usize] = value;
+                    }
+                    ("fmi3SetFloat64", fmi3SetFloat64(c, &v.value_reference, 1, &value, 1), ok(valid))
+                }
+                MeOp::SetTunable { pick } => {
+                    let Some(&v) = pick_from(&tunable_reals(spec), pick) else { return };
+                    let value = v.start.unwrap_or(0.0);
+                    let valid = me_tunable_set_valid(model, &world.predicted);
+                    if valid {
+                        world.predicted.values[v.value_reference as usize] = value;
+                    }
+                    ("fmi3SetFloat64", fmi3SetFloat64(c, &v.value_reference, 1, &value, 1), ok(valid))
+                }
+                MeOp::DoStep => {
+                    let (mut event, mut terminate, mut early, mut last) = (true, true, true, -1.0);
+                    let t = world.predicted.time;
+                    let status = fmi3DoStep(c, t, 1e-3, true, &mut event, &mut terminate, &mut early, &mut last);
+                    ("fmi3DoStep", status, fmi2Error)
+                }
+                MeOp::Terminate => {
+                    let want = ok(me_allowed("fmi3Terminate", state));
+                    if want == fmi2OK {
+                        world.predicted.state = S::Terminated;
+                    }
+                    ("fmi3Terminate", fmi3Terminate(c), want)
+                }
+                MeOp::Reset => {
+                    world.predicted = Predicted::fresh(spec);
+                    ("fmi3Reset", fmi3Reset(c), fmi2OK)
+                }
+                MeOp::SaveState => {
+                    let mut handle = ptr::null_mut();
+                    let status = fmi3GetFMUState(c, &mut handle);
+                    if status == fmi2OK {
+                        world.saved.push((handle, world.predicted.clone()));
+                    }
+                    ("fmi3GetFMUState", status, fmi2OK)
+                }
+                MeOp::RestoreState { pick } => {
+                    let Some((handle, predicted)) = pick_from(&world.saved, pick).cloned() else { return };
+                    world.predicted = predicted;
+                    ("fmi3SetFMUState", fmi3SetFMUState(c, handle), fmi2OK)
+                }
+            }
+        };
+        ME_STATUS_COUNTS[got as usize].fetch_add(1, Ordering::Relaxed);
+        let letter = ME_LETTERS.iter().position(|&l| l == me_letter(state)).unwrap();
+        ME_STATE_COUNTS[letter].fetch_add(1, Ordering::Relaxed);
+        assert_eq!(
+            got,
+            want,
+            "{name} in {state:?}: got {got:?}, predicted {want:?} for {op:?}: {:?}",
+            world.fmu.log.since(log_start)
+        );
+        let since = world.fmu.log.since(log_start);
+        if want == fmi2Error {
+            assert!(
+                since.iter().any(|r| r.category == "logStatusError" && r.message.starts_with(&format!("{name}: "))),
+                "{name} refused without saying why: {since:?}"
+            );
+        } else {
+            assert!(since.iter().all(|r| r.category != "logStatusError"), "{name}: fmi3OK but {since:?}");
+        }
+        assert!(since.iter().all(|r| !r.message.contains("fmi2")), "an FMI 2.0 name in {since:?}");
+        // SAFETY: `c` is a live instance the exporter made (an Instance).
+        let instance = unsafe { &*(c as *const fmi_exporter::fmi2::instance::Instance) };
+        assert_eq!(instance.state, world.predicted.state, "{model} after {op:?}");
+        // Inputs and parameters hold exactly the predicted values, and `time` the predicted time.
+        if !matches!(world.predicted.state, S::Instantiated) {
+            let values = world.fmu.all_float64();
+            let real_vrs: Vec<u32> =
+                spec.variables.iter().filter(|v| v.kind == Type::Real).map(|v| v.value_reference).collect();
+            for (&vr, got) in real_vrs.iter().zip(&values) {
+                let v = &spec.variables[vr as usize];
+                if matches!(v.causality, Causality::Input | Causality::Parameter) {
+                    assert_eq!(got.to_bits(), world.predicted.values[vr as usize].to_bits(), "{} of {model}", v.name);
+                }
+            }
+            let time = values.last().unwrap();
+            assert_eq!(time.to_bits(), world.predicted.time.to_bits(), "time of {model} after {op:?}");
+        }
+    }
+
+    fn run_me_sequence(model: usize, ops: &[MeOp]) {
+        let before = live_allocations();
+        {
+            let fmu = Fmu3::model_exchange(MODELS[model]);
+            let mut world = MeWorld { predicted: Predicted::fresh(fmu.spec), fmu, saved: Vec::new() };
+            for op in ops {
+                ME_CALLS.fetch_add(1, Ordering::Relaxed);
+                run(&mut world, op);
+            }
+            for (mut handle, _) in world.saved.drain(..) {
+                // SAFETY: an FMU state of this live instance, freed once.
+                assert_eq!(unsafe { fmi3FreeFMUState(world.fmu.c, &mut handle) }, fmi2OK);
+            }
+        }
+        assert_eq!(live_allocations(), before, "the ME sequence leaked (blocks, bytes)");
+        ME_SEQUENCES.fetch_add(1, Ordering::Relaxed);
+    }
+
+    #[test]
+    fn random_fmi3_model_exchange_sequences_match_the_reference_model() {
+        let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
+        let config = Config {
+            cases: cases.unwrap_or(500),
+            rng_seed: if cases.is_some() { RngSeed::Random } else { RngSeed::Fixed(DEFAULT_SEED) },
+            failure_persistence: None,
+            ..Config::default()
+        };
+        // What is allocated once per process (each model's token) first.
+        for model in MODELS {
+            drop(Fmu3::model_exchange(model));
+        }
+        let strategy = (0..4usize, prop::collection::vec(me_op(), 1..200));
+        TestRunner::new(config)
+            .run(&strategy, |(model, ops)| {
+                run_me_sequence(model, &ops);
+                Ok(())
+            })
+            .unwrap();
+        let count = |c: &AtomicU64| c.load(Ordering::Relaxed);
+        let statuses: Vec<u64> = ME_STATUS_COUNTS.iter().map(count).collect();
+        let states: Vec<u64> = ME_STATE_COUNTS.iter().map(count).collect();
+        println!(
+            "random fmi3 ME calls: {} sequences, {} calls; statuses OK {} / Error {}; calls in I {} / N {} / V {} / K {} / T {}",
+            count(&ME_SEQUENCES),
+            count(&ME_CALLS),
+            statuses[0],
+            statuses[3],
+            states[0],
+            states[1],
+            states[2],
+            states[3],
+            states[4]
+        );
+        assert_eq!(statuses[1] + statuses[2] + statuses[4], 0, "ME calls answer fmi3OK or fmi3Error only");
+        // The sequences reach every state, and each with some calls.
+        assert!(states.iter().all(|&n| n >= 100), "calls per state {states:?}");
+    }
 }

@@ -214,3 +214,49 @@ pub fn predict_step(model: &str, predicted: &mut Predicted, cp: f64, h: f64) -> 
         fmi2OK
     }
 }
+
+// ---------------------------------------------------------------------------
+// Model Exchange: what the ME sequences of both standards share
+
+/// The continuous states' values the ME sequences set (finite, huge, not
+/// finite), and the times they set.
+pub const ME_STATE_VALUES: [f64; 8] = [0.5, -2.0, 10.0, 0.0, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+pub const ME_TIMES: [f64; 6] = [1e-3, 0.5, 2.0, -1.0, f64::NAN, f64::INFINITY];
+
+/// One of `items` by a random byte, or None if there is none.
+pub fn pick_from<T>(items: &[T], pick: u8) -> Option<&T> {
+    (!items.is_empty()).then(|| &items[pick as usize % items.len()])
+}
+
+/// The continuous states as an ME instance holds them: in initialization
+/// mode they follow their start parameters.
+pub fn predicted_continuous_states(spec: &ModelSpec, predicted: &Predicted) -> Vec<f64> {
+    let mut values = predicted.values.clone();
+    if predicted.state == S::InitializationMode {
+        start_state_outputs(spec, &mut values);
+    }
+    spec.continuous_states().iter().map(|&(s, _)| values[s as usize]).collect()
+}
+
+/// Whether a read of all the state derivatives is refused (one of them
+/// overflows at the predicted values).
+pub fn continuous_derivatives_overflow(spec: &ModelSpec, predicted: &Predicted) -> bool {
+    spec.continuous_states().iter().any(|&(_, d)| plant_derivative_overflows(spec, predicted, d))
+}
+
+/// The model's inputs, and its tunable Real parameters.
+pub fn inputs(spec: &ModelSpec) -> Vec<&Variable> {
+    spec.variables.iter().filter(|v| v.causality == Causality::Input).collect()
+}
+
+pub fn tunable_reals(spec: &ModelSpec) -> Vec<&Variable> {
+    spec.variables.iter().filter(|v| v.variability == Variability::Tunable && v.kind == Type::Real).collect()
+}
+
+/// Whether an ME instance takes a tunable parameter set to its own start
+/// value (valid alone and together with the others): before and in
+/// initialization, and in event mode if the parameters are consistent.
+pub fn me_tunable_set_valid(model: &str, predicted: &Predicted) -> bool {
+    matches!(predicted.state, S::Instantiated | S::InitializationMode | S::EventMode)
+        && (predicted.state != S::EventMode || consistent(model, &predicted.values))
+}
