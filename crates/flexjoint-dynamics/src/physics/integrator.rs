@@ -77,10 +77,14 @@ impl Rk4 {
 
     /// Number of equal sub-steps used for a step of length `h`.
     pub fn substeps(&self, h: f64) -> u64 {
+        // One sub-step, the common case, without a division (h / max_step
+        // <= 1 gives 1 below too) or the libm call of `ceil`.
+        if h <= self.max_step {
+            return 1;
+        }
         // The small relative slack keeps h = 1 ms with max_step = 1 ms at one
         // sub-step despite rounding in h.
         let ratio = (h / self.max_step) * (1.0 - 1e-12);
-        // One sub-step, the common case, without the libm call of `ceil`.
         if ratio <= 1.0 { 1 } else { ratio.ceil() as u64 }
     }
 
@@ -98,7 +102,8 @@ impl Rk4 {
         if n > MAX_SUBSTEPS {
             return Err(StepError::TooManySubsteps { h, max_step: self.max_step });
         }
-        let dt = h / n as f64;
+        // h / 1 is h: no division for the common single sub-step.
+        let dt = if n == 1 { h } else { h / n as f64 };
         let mut y = *x;
         for _ in 0..n {
             y = rk4_substep(&y, dt, &f);
@@ -157,6 +162,18 @@ mod tests {
         assert_eq!(solver.substeps(1e-3), 1);
         assert_eq!(solver.substeps(0.0025), 3);
         assert_eq!(solver.substeps(1e-5), 1);
+        // The shortcut for h <= max_step agrees with the rounded ratio it skips,
+        // and h just above max_step (by rounding) still takes one sub-step.
+        for max_step in [1e-3, 0.1, 1.0 / 3.0, 7e-5] {
+            let solver = Rk4 { max_step };
+            let mut h = max_step;
+            for _ in 0..8 {
+                let ratio = (h / max_step) * (1.0 - 1e-12);
+                assert_eq!(solver.substeps(h), if ratio <= 1.0 { 1 } else { ratio.ceil() as u64 }, "h = {h:e}");
+                h = f64::from_bits(h.to_bits() - 1);
+            }
+            assert_eq!(solver.substeps(f64::from_bits(max_step.to_bits() + 1)), 1);
+        }
         // x' = 1 integrates exactly: the end time is what was asked.
         let mut x = [0.0; 4];
         solver.step(&mut x, 0.0025, |_| [1.0, 0.0, 0.0, 0.0]).unwrap();
