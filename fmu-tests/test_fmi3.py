@@ -288,6 +288,45 @@ def test_fmu_state_round_trip_and_foreign_bytes(plant):
     plant.fmu.freeFMUState(restored)
 
 
+def test_a_discarded_step_leaves_the_plant_as_it_was_and_the_host_steps_again(plant, tmp_path):
+    """FMI 3.0 (4.2.1): fmi3Discard means the FMU is in the same state as
+    before the call and the computation may continue. A step that cannot be
+    taken (a torque too large for the state to stay finite; a step of more
+    than 10^7 sub-steps) is discarded, the instance keeps its time and
+    values, takes new inputs, and steps again, shorter or with the new
+    inputs, exactly as a fresh instance would."""
+    plant.set(["tau"], [1.0])
+    plant.initialize()
+    assert plant.do_step(0.0, 1e-3)[0] == OK
+    before = plant.get(STATE)[1]
+    assert plant.set(["tau"], [1.7e308]) == OK
+    status, last = plant.do_step(1e-3, 1e-3)
+    assert status == DISCARD, plant.last()
+    assert last == 1e-3, "lastSuccessfulTime: the start of the discarded step"
+    assert "fmi3DoStep: step from t = 0.001 by 0.001 discarded" in plant.last(), plant.last()
+    assert "step again" in plant.last(), plant.last()
+    assert plant.get(STATE) == (OK, before)
+    # New inputs, the same communication point: the step is taken.
+    assert plant.set(["tau"], [1.0]) == OK
+    assert plant.do_step(1e-3, 1e-3)[0] == OK
+    # A step too long for the sub-step limit, then a shorter one.
+    status, last = plant.do_step(2e-3, 1e300)
+    assert status == DISCARD and last == 2e-3, plant.last()
+    assert "sub-steps" in plant.last(), plant.last()
+    assert plant.do_step(2e-3, 1e-3)[0] == OK
+    after = plant.get(STATE)[1]
+
+    fresh = Fmi3Host("FlexibleJoint", str(tmp_path))
+    try:
+        fresh.set(["tau"], [1.0])
+        fresh.initialize()
+        for n in range(3):
+            assert fresh.do_step(n * 1e-3, 1e-3)[0] == OK
+        assert fresh.get(STATE) == (OK, after), "the discards left no trace"
+    finally:
+        fresh.free()
+
+
 def test_model_exchange_through_the_fmi3_functions():
     """fmpy's FMU3Model: the derivatives at a state equal the FMI 2.0 FMU's,
     and the directional derivative of der(dq1) by q1 is what the FMI 2.0

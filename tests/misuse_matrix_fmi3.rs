@@ -41,7 +41,9 @@ const TABLE: matrix::Table = matrix::Table {
 
 /// The FMI 3.0 states (FMI 3.0, 4.2.5 and 3.2.5): "none" is a call without
 /// an instance; "(ME)" marks a Model Exchange instance; "step mode
-/// (discarded)" is Step Mode after a discarded fmi3DoStep.
+/// (discarded)" is Step Mode after a discarded fmi3DoStep (fmi3Discard
+/// leaves the instance as it was, in Step Mode; its torque is still too
+/// large for a step).
 const STATES: [&str; 11] = [
     "none",
     "instantiated",
@@ -140,6 +142,8 @@ fn reach(model: &'static str, state: &str) -> Fmu3 {
             assert_eq!(status, fmi2Discard);
             assert!(!event && !terminate && !early, "no events, no termination, no early return");
             assert_eq!(last, fmu.time, "lastSuccessfulTime after a discarded step");
+            assert_eq!(fmu.state(), "step mode", "fmi3Discard leaves the instance as it was");
+            return fmu;
         }
         "terminated" => {
             fmu.initialize(0.0, values);

@@ -624,7 +624,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let (cp, on_time) = communication_point(t, point);
             let mut want = fmi2Error;
             if allowed("fmi2DoStep", state) && on_time {
-                want = predict_step(model, &mut slot.predicted, cp, h);
+                want = predict_step(model, &mut slot.predicted, cp, h, S::StepFailed);
                 slot.fmu.time = slot.predicted.time;
             }
             let started = std::time::Instant::now();

@@ -127,9 +127,10 @@ fn op() -> impl Strategy<Value = Op> {
 }
 
 /// FMI 3.0 co-simulation (no event mode): where each function is allowed.
-/// Step Mode after a discarded step (here S::StepFailed) allows what FMI
-/// 3.0 allows there, minus fmi3DoStep and the setters (the exporter's
-/// documented stricter rule, README).
+/// A discarded step leaves the instance in Step Mode (C); F, FMI 2.0's step
+/// failed, which an FMI 3.0 instance enters only after a step the model
+/// completed with results that are not finite (fmi3Error; no model here
+/// does that), allows what FMI 3.0 allows after an error and the getters.
 fn allowed(function: &str, state: InstanceState) -> bool {
     let letters = match function {
         "fmi3SetDebugLogging" | "fmi3Reset" | "FMUState" => "INCFT",
@@ -368,7 +369,7 @@ fn run_op(slot: &mut Option<Slot>, op: &Op) {
             let null_output = (null_output < 4).then_some(null_output);
             let mut want = fmi2Error;
             if null_output.is_none() && allowed("fmi3DoStep", state) && on_time {
-                want = predict_step(model, &mut s.predicted, cp, h);
+                want = predict_step(model, &mut s.predicted, cp, h, S::StepComplete);
             }
             let (mut event, mut terminate, mut early, mut last) = (true, true, true, -1.0f64);
             let mut outputs = [

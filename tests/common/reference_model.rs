@@ -202,12 +202,20 @@ pub fn communication_point(t: f64, point: u8) -> (f64, bool) {
 }
 
 /// What a step (allowed in the state, from a valid communication point
-/// `cp`) of `h` does: the status, with `predicted` updated.
-pub fn predict_step(model: &str, predicted: &mut Predicted, cp: f64, h: f64) -> fmi2Status {
+/// `cp`) of `h` does: the status, with `predicted` updated. A discarded step
+/// leaves the instance in `after_discard`: FMI 2.0's step failed, or FMI
+/// 3.0's Step Mode (the FMU as it was before the call).
+pub fn predict_step(
+    model: &str,
+    predicted: &mut Predicted,
+    cp: f64,
+    h: f64,
+    after_discard: InstanceState,
+) -> fmi2Status {
     if !(h > 0.0 && h.is_finite()) {
         fmi2Error
     } else if model == "FlexibleJoint" && plant_step_fails(&predicted.values, h) {
-        predicted.state = S::StepFailed;
+        predicted.state = after_discard;
         fmi2Discard
     } else {
         predicted.time = cp + h;

@@ -242,7 +242,7 @@ pub fn fmi3_state_name(fmi2_name: &str) -> &'static str {
         "instantiated" => "instantiated",
         "initialization mode" => "initialization mode",
         "step complete" => "step mode",
-        "step failed" => "step mode (discarded)",
+        "step failed" => "step mode (failed)",
         "terminated" => "terminated",
         "event mode" => "event mode",
         "continuous-time mode" => "continuous-time mode",

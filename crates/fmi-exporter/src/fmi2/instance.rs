@@ -6,7 +6,9 @@
 //! the call order or a bad argument has no effect at all, so the instance
 //! keeps its state and its last good values and stays usable. A step whose
 //! integration fails returns `fmi2Discard` and enters `StepFailed` with the
-//! state as it was at the start of the step.
+//! state as it was at the start of the step; an FMI 3.0 instance stays in
+//! Step Mode instead, as FMI 3.0's `fmi3Discard` promises, unless the model
+//! had completed the step (see [`Instance::do_step`]).
 
 use super::access::{self, AccessTable};
 use super::computed::ComputedValues;
@@ -178,6 +180,17 @@ impl ModelSlot {
     fn declared(&self) -> &dyn Model {
         &*self.model
     }
+}
+
+/// What a discarded step left of the model's own state (anything not in the
+/// value store).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum ModelAfterDiscard {
+    /// The step was refused before it ran, or by the model, which then
+    /// changed nothing ([`Model::do_step`]).
+    Unchanged,
+    /// The model completed the step, whose results were found not finite.
+    MayHaveMoved,
 }
 
 /// How the values of one FMI type travel between the host's C arrays and
@@ -966,13 +979,20 @@ impl Instance {
             self.compute_outputs();
         }
         self.computed.keep(self.values.as_slice());
+        // A step refused before it ran, or by the model (which then changed
+        // nothing), leaves the model as it was; one the model completed but
+        // whose results are not finite may have moved the model's own state.
         let outcome = match self.non_finite {
-            Some(vr) => Err(self.non_finite_reason(vr)),
-            None => self.model.get().do_step(&mut self.values, current_communication_point, step).and_then(|()| {
-                self.forward_model_log();
-                // What the step computed must be finite too.
-                self.first_non_finite().map_or(Ok(()), |vr| Err(self.non_finite_reason(vr)))
-            }),
+            Some(vr) => Err((self.non_finite_reason(vr), ModelAfterDiscard::Unchanged)),
+            None => match self.model.get().do_step(&mut self.values, current_communication_point, step) {
+                Err(message) => Err((message, ModelAfterDiscard::Unchanged)),
+                Ok(()) => {
+                    self.forward_model_log();
+                    // What the step computed must be finite too.
+                    self.first_non_finite()
+                        .map_or(Ok(()), |vr| Err((self.non_finite_reason(vr), ModelAfterDiscard::MayHaveMoved)))
+                }
+            },
         };
         match outcome {
             Ok(()) => {
@@ -984,7 +1004,7 @@ impl Instance {
                 self.derivatives_changed();
                 fmi2Status::fmi2OK
             }
-            Err(message) => self.discard_step(current_communication_point, step, &message),
+            Err((message, model)) => self.discard_step(current_communication_point, step, &message, model),
         }
     }
 
@@ -1026,21 +1046,50 @@ impl Instance {
         }
     }
 
+    /// A step that did not happen: the values the model computes are put
+    /// back. FMI 2.0 then enters step failed (`fmi2Discard`). FMI 3.0's
+    /// `fmi3Discard` says the FMU is as it was before the call and the
+    /// computation may go on, so an FMI 3.0 instance stays in Step Mode,
+    /// where a host may step again (shorter, or with other inputs); but
+    /// if the model had completed the step, its own state may have moved on
+    /// and the instance is not as before: `fmi3Error`, and step failed until
+    /// an FMU state is restored or the instance reset.
     #[cold]
     #[inline(never)]
-    fn discard_step(&mut self, from: f64, step: f64, reason: &str) -> fmi2Status {
+    fn discard_step(&mut self, from: f64, step: f64, reason: &str, model: ModelAfterDiscard) -> fmi2Status {
         self.computed.put_back(self.values.as_mut_slice());
         self.derivatives_changed();
+        let (from, step, kept) = (format_number(from), format_number(step), format_number(self.time));
+        if matches!(self.logger.callback, LogCallback::Fmi3(_)) {
+            if model == ModelAfterDiscard::Unchanged {
+                self.log(
+                    fmi2Status::fmi2Discard,
+                    LogCategory::Discard,
+                    &format!(
+                        "fmi2DoStep: step from t = {from} by {step} discarded: {reason}; the instance is as it was \
+                         at t = {kept}: step again from there (a shorter step, other inputs), restore an earlier \
+                         FMU state with fmi2SetFMUstate, or start again with fmi2Reset"
+                    ),
+                );
+                return fmi2Status::fmi2Discard;
+            }
+            self.state = InstanceState::StepFailed;
+            return self.error(
+                Function::DoStep,
+                &format!(
+                    "the step from t = {from} by {step} failed: {reason}; the values at t = {kept} are kept, but \
+                     the model had completed the step and may not be as it was: restore an earlier FMU state \
+                     with fmi2SetFMUstate, or start again with fmi2Reset"
+                ),
+            );
+        }
         self.state = InstanceState::StepFailed;
         self.log(
             fmi2Status::fmi2Discard,
             LogCategory::Discard,
             &format!(
-                "fmi2DoStep: step from t = {} by {} discarded: {reason}; the values at t = {} are kept. \
-                 To go on, restore an earlier FMU state with fmi2SetFMUstate, or start again with fmi2Reset",
-                format_number(from),
-                format_number(step),
-                format_number(self.time)
+                "fmi2DoStep: step from t = {from} by {step} discarded: {reason}; the values at t = {kept} are \
+                 kept. To go on, restore an earlier FMU state with fmi2SetFMUstate, or start again with fmi2Reset"
             ),
         );
         fmi2Status::fmi2Discard

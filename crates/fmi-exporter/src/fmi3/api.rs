@@ -15,9 +15,11 @@
 //! Step Mode is FMI 2.0's step complete, Event Mode and Continuous-Time
 //! Mode are the same, `fmi3EnterInitializationMode` is
 //! `fmi2SetupExperiment` then `fmi2EnterInitializationMode`. After a
-//! discarded step the instance stays in Step Mode, refusing a further
-//! `fmi3DoStep` until the host restores an FMU state or resets (as FMI 2.0's
-//! step failed), which is stricter than FMI 3.0 requires.
+//! discarded step (`fmi3Discard`: refused before it ran, or by the model)
+//! the instance is as it was and stays in Step Mode, where the host may
+//! step again, as FMI 3.0 has it; a step the model completed with results
+//! that are not finite is `fmi3Error` instead, and the instance then waits
+//! in FMI 2.0's step failed for a restored FMU state or a reset.
 //!
 //! Refused cleanly (`fmi3Error` and a logged reason, or NULL from the
 //! instantiation): Scheduled Execution and clocks, Configuration Mode (no
@@ -1166,7 +1168,8 @@ pub unsafe extern "C" fn fmi3DoStep(
         )
     };
     // A refused call (fmi3Error: the state or the arguments, before any
-    // step; fmi3Fatal) writes nothing. After fmi3OK and fmi3Discard: no
+    // step, or a completed step whose results are not finite; fmi3Fatal)
+    // writes nothing. After fmi3OK and fmi3Discard: no
     // events in co-simulation, never a request to stop, never early, and
     // lastSuccessfulTime the time reached, which after fmi3Discard is the
     // start of the discarded step (the values there are kept).

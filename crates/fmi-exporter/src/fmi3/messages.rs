@@ -29,7 +29,7 @@ const REWORDED: &[(&str, &str)] = &[
     ("canSerializeFMUstate", "canSerializeFMUState"),
     ("providesDirectionalDerivative=", "providesDirectionalDerivatives="),
     ("state step complete", "state step mode"),
-    ("state step failed", "state step mode after a discarded step"),
+    ("state step failed", "state step mode after a failed step"),
     ("fmuType given to", "function called:"),
 ];
 
