@@ -127,10 +127,11 @@ fn op() -> impl Strategy<Value = Op> {
 }
 
 /// FMI 3.0 co-simulation (no event mode): where each function is allowed.
-/// A discarded step leaves the instance in Step Mode (C); F, FMI 2.0's step
-/// failed, which an FMI 3.0 instance enters only after a step the model
-/// completed with results that are not finite (fmi3Error; no model here
-/// does that), allows what FMI 3.0 allows after an error and the getters.
+/// A discarded step leaves the instance in Step Mode (C). F is FMI 2.0's
+/// step failed, which an FMI 3.0 instance enters only after a step the
+/// model completed with results that are not finite (fmi3Error; no model
+/// here does that, so no sequence reaches it): the getters, fmi3Terminate,
+/// fmi3Reset and the FMU state functions.
 fn allowed(function: &str, state: InstanceState) -> bool {
     let letters = match function {
         "fmi3SetDebugLogging" | "fmi3Reset" | "FMUState" => "INCFT",
