@@ -21,6 +21,8 @@ use crate::variables::{Causality, Dependencies, Initial, Type, Variability, Vari
 use std::ffi::{CString, c_char, c_void};
 
 mod model_exchange;
+#[cfg(test)]
+mod tests;
 #[cfg(feature = "unchecked-floor")]
 pub mod unchecked_floor;
 pub use model_exchange::DiscreteStatesUpdate;
