@@ -289,7 +289,8 @@ static void apply(const Api *api, fmi2Component c, const Setting *s) {
 }
 
 /* The plant's initial state: the one place that says how it is set (today
- * the start values of its state outputs, before initialization). */
+ * the start values of its state outputs, before initialization; start3 does
+ * the same through FMI 3.0). */
 static void set_initial_state(const Api *api, fmi2Component plant, const Spec *spec) {
     for (size_t i = 0; i < spec->n_initial; i++) apply(api, plant, &spec->initial[i]);
 }

@@ -467,22 +467,30 @@ int main(int argc, char **argv) {
         Loop loop = loop_of(&fmus, i);
         Loop unchecked_loop = unchecked_dir ? loop_of(&unchecked, i) : loop;
 
-        enum { PLAIN_C = 2, VARIANTS = 6 };
-        Variant variants[VARIANTS] = {{.name = "gauss_seidel"},      {.name = "project_order"},
-                                      {.name = "plain_c"},           {.name = "plain_c_constants"},
-                                      {.name = "plain_c_law_first"}, {.name = "gauss_seidel_unchecked"}};
-        int variant_count = unchecked_dir ? VARIANTS : VARIANTS - 1;
+        /* The unchecked variant last: it runs only if its directory is given. */
+        enum { GAUSS_SEIDEL, PROJECT_ORDER, PLAIN_C, PLAIN_C_CONSTANTS, PLAIN_C_LAW_FIRST, UNCHECKED, VARIANTS };
+        Variant variants[VARIANTS] = {
+            [GAUSS_SEIDEL] = {.name = "gauss_seidel"},
+            [PROJECT_ORDER] = {.name = "project_order"},
+            [PLAIN_C] = {.name = "plain_c"},
+            [PLAIN_C_CONSTANTS] = {.name = "plain_c_constants"},
+            [PLAIN_C_LAW_FIRST] = {.name = "plain_c_law_first"},
+            [UNCHECKED] = {.name = "gauss_seidel_unchecked"},
+        };
+        int variant_count = unchecked_dir ? VARIANTS : UNCHECKED;
         for (int v = 0; v < variant_count; v++) variants[v].ns = calloc(rounds, sizeof(double));
         for (int round = 0; round < rounds; round++) {
             for (int v = 0; v < variant_count; v++) {
                 double *ns = &variants[v].ns[round], *q1 = &variants[v].final_q1, started;
                 switch (v) {
-                case 0: *ns = time_loop(&loop, gauss_seidel_loop, q1); break;
-                case 1: *ns = time_loop(&loop, project_loop, q1); break;
-                case 5: *ns = time_loop(&unchecked_loop, gauss_seidel_loop, q1); break;
+                case GAUSS_SEIDEL: *ns = time_loop(&loop, gauss_seidel_loop, q1); break;
+                case PROJECT_ORDER: *ns = time_loop(&loop, project_loop, q1); break;
+                case UNCHECKED: *ns = time_loop(&unchecked_loop, gauss_seidel_loop, q1); break;
                 default:
                     started = now();
-                    *q1 = v == 2 ? plain_loop(i) : v == 3 ? plain_constants_loop(i) : plain_law_first_loop(i);
+                    *q1 = v == PLAIN_C             ? plain_loop(i)
+                          : v == PLAIN_C_CONSTANTS ? plain_constants_loop(i)
+                                                   : plain_law_first_loop(i);
                     *ns = 1e9 * (now() - started) / STEPS;
                 }
             }
