@@ -580,6 +580,9 @@ def main() -> None:
         "`fmi2DoStep` copy values and call the model with no check at all (no instance, state, value "
         "reference, range, finiteness or time check, no unwinding guard): the floor of an FMU step, a "
         "measuring instrument that no `.fmu` carries (the packager refuses to build with the feature). "
+        "*Gauss-Seidel, through FMI 3.0*: the same loop through `fmi3InstantiateCoSimulation`, "
+        "`fmi3GetFloat64`, `fmi3SetFloat64` and `fmi3DoStep` of the same binaries, which the FMI 3.0 FMUs "
+        "carry too (`prepare.py` checks that the files are the same), with the FMI 3.0 FMUs' tokens. "
         f"Each round runs {c_host['steps_per_round']:,} steps of every variant in turn (fresh instances each "
         f"round, instantiation not timed); best and median over {c_host['rounds']} rounds, whose spread shows "
         "how much the shared machine's load hit them (the best round is the least disturbed)."
@@ -592,6 +595,7 @@ def main() -> None:
         "plain_c": "plain C -O3",
         "plain_c_constants": "plain C -O3, parameters as constants",
         "plain_c_law_first": "plain C -O3, law first",
+        "gauss_seidel_fmi3": "Gauss-Seidel, through FMI 3.0",
         "gauss_seidel_unchecked": "Gauss-Seidel, no checks",
     }
     for key, fmu in laws:
@@ -646,6 +650,33 @@ def main() -> None:
         say(table(["controller", "variant"] + parts, rows))
         say("")
         say(why_missed(c_host, instructions, laws))
+        say("")
+    if all("gauss_seidel_fmi3" in c_host["controllers"][key] for key, _ in laws):
+        timed = {key: c_host["controllers"][key] for key, _ in laws}
+
+        def fmi3_figures(key: str) -> str:
+            v = timed[key]
+            extra = v["gauss_seidel_fmi3"]["best_ns"] - v["gauss_seidel"]["best_ns"]
+            text = f"{ns(v['gauss_seidel_fmi3']['best_ns'])} ({v['gauss_seidel_fmi3']['ratio_best']:.2f}×, {extra:+.0f} ns"
+            if instructions and "gauss_seidel_fmi3" in instructions["controllers"][key]:
+                counted = instructions["controllers"][key]
+                more = counted["gauss_seidel_fmi3"]["per_step"] - counted["gauss_seidel"]["per_step"]
+                text += f", {more:+,.0f} instructions"
+            return text + ")"
+
+        say(
+            "Through FMI 3.0 the Gauss-Seidel step takes "
+            + " and ".join(fmi3_figures(key) for key, _ in laws)
+            + " against FMI 2.0's (synergetic and sliding mode), "
+            + (
+                "with the same final q1"
+                if all(v["gauss_seidel_fmi3"]["final_q1"] == v["gauss_seidel"]["final_q1"] for v in timed.values())
+                else "**with another final q1**"
+            )
+            + ": the fmi3 functions check "
+            "what FMI 3.0 adds (`nValues`, the outputs of `fmi3DoStep`, the variable `time`) and take the FMI 2.0 "
+            "getters' and setters' common case directly, `fmi3DoStep` through `fmi2DoStep`."
+        )
         say("")
     syn = c_host["controllers"]["synergetic"]
     say(

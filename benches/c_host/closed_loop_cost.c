@@ -18,6 +18,9 @@
  *                 (x1 += 0 * tau, which changes no value): what plain C
  *                 costs when the CPU cannot work on the law and the plant's
  *                 sines at once, as it can in one short loop (for reference);
+ *   gauss-seidel-fmi3  the Gauss-Seidel loop through the fmi3 functions of
+ *                 the same binaries (which the FMI 3.0 FMUs carry too),
+ *                 instantiated with the FMI 3.0 FMUs' tokens;
  *   gauss-seidel-unchecked  the Gauss-Seidel loop on the binaries in
  *                 <unchecked-dir>, built with the feature unchecked-floor:
  *                 get, set and doStep without any check, the floor of an FMU
@@ -29,8 +32,8 @@
  *
  * Usage: closed_loop_cost <fmu-dir> <rounds> [<controller>] [--unchecked <unchecked-dir>],
  * where <fmu-dir> holds, per model, <Model>/binaries/linux64/<Model>.so
- * (extracted from the .fmu) and <Model>/interface.txt ("guid <GUID>" and
- * "vr <name> <value reference>" lines, written from modelDescription.xml by
+ * (extracted from the .fmu) and <Model>/interface.txt ("guid <GUID>", "token
+ * <FMI 3.0 instantiation token>" and "vr <name> <value reference>" lines, written from modelDescription.xml by
  * benches/c_host/prepare.py); <unchecked-dir> the same with the unchecked
  * binaries; <controller> (synergetic or sliding_mode) runs that one only.
  * The loops are functions of their own (noinline), so that callgrind can
@@ -48,6 +51,7 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+#include "fmi3Functions.h"
 
 #define STEPS 2000
 #define H 1e-3
@@ -203,6 +207,11 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 
 static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
 
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+    (void)env;
+    fprintf(stderr, "[%d %s] %s\n", (int)status, category, message);
+}
+
 typedef struct {
     void *library;
     fmi2Component c;
@@ -218,6 +227,16 @@ typedef struct {
     fmi2GetRealTYPE *get;
     fmi2SetRealTYPE *set;
     fmi2DoStepTYPE *step;
+    /* The same binary through FMI 3.0. */
+    char token[128];
+    fmi3Instance c3;
+    fmi3InstantiateCoSimulationTYPE *instantiate3;
+    fmi3FreeInstanceTYPE *free_instance3;
+    fmi3EnterInitializationModeTYPE *enter3;
+    fmi3ExitInitializationModeTYPE *exit_init3;
+    fmi3GetFloat64TYPE *get3;
+    fmi3SetFloat64TYPE *set3;
+    fmi3DoStepTYPE *step3;
 } Fmu;
 
 static void *symbol(void *library, const char *name) {
@@ -242,6 +261,8 @@ static void load(Fmu *f, const char *dir, const char *model) {
     while (fscanf(file, "%15s", word) == 1) {
         if (strcmp(word, "guid") == 0) {
             if (fscanf(file, "%127s", f->guid) != 1) exit(2);
+        } else if (strcmp(word, "token") == 0) {
+            if (fscanf(file, "%127s", f->token) != 1) exit(2);
         } else if (fscanf(file, "%31s %u", f->names[f->count], &f->vrs[f->count]) == 2 && f->count < 63) {
             f->count++;
         }
@@ -262,6 +283,13 @@ static void load(Fmu *f, const char *dir, const char *model) {
     f->get = symbol(f->library, "fmi2GetReal");
     f->set = symbol(f->library, "fmi2SetReal");
     f->step = symbol(f->library, "fmi2DoStep");
+    f->instantiate3 = symbol(f->library, "fmi3InstantiateCoSimulation");
+    f->free_instance3 = symbol(f->library, "fmi3FreeInstance");
+    f->enter3 = symbol(f->library, "fmi3EnterInitializationMode");
+    f->exit_init3 = symbol(f->library, "fmi3ExitInitializationMode");
+    f->get3 = symbol(f->library, "fmi3GetFloat64");
+    f->set3 = symbol(f->library, "fmi3SetFloat64");
+    f->step3 = symbol(f->library, "fmi3DoStep");
 }
 
 static unsigned vr(const Fmu *f, const char *name) {
@@ -271,7 +299,8 @@ static unsigned vr(const Fmu *f, const char *name) {
     exit(2);
 }
 
-static void check(fmi2Status status, const char *what) {
+/* A status of either standard (the same numbers, fmi2OK = fmi3OK = 0). */
+static void check(int status, const char *what) {
     if (status != fmi2OK) {
         fprintf(stderr, "%s returned %d\n", what, (int)status);
         exit(3);
@@ -289,21 +318,37 @@ static void start(Fmu *f, const char *name) {
     check(f->exit_init(f->c), "fmi2ExitInitializationMode");
 }
 
+static void start3(Fmu *f, const char *name) {
+    f->c3 = f->instantiate3(name, f->token, NULL, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0, NULL, logger3,
+                            NULL);
+    if (!f->c3) {
+        fprintf(stderr, "fmi3InstantiateCoSimulation of %s failed\n", name);
+        exit(3);
+    }
+    check(f->enter3(f->c3, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
+    check(f->exit_init3(f->c3), "fmi3ExitInitializationMode");
+}
+
 typedef struct {
     Fmu *reference, *controller, *plant;
     unsigned state_vr[4], reference_vr[5], input_vr[9], tau_vr, plant_tau_vr;
 } Loop;
 
-static void instantiate_loop(Loop *loop) {
-    start(loop->reference, "reference");
-    start(loop->controller, "controller");
-    start(loop->plant, "plant");
+/* The loop's three instances, through FMI 2.0 or FMI 3.0. */
+static void instantiate_loop(Loop *loop, int fmi3) {
+    Fmu *fmus[3] = {loop->reference, loop->controller, loop->plant};
+    const char *names[3] = {"reference", "controller", "plant"};
+    for (int k = 0; k < 3; k++) (fmi3 ? start3 : start)(fmus[k], names[k]);
 }
 
-static void free_loop(Loop *loop) {
-    loop->reference->free_instance(loop->reference->c);
-    loop->controller->free_instance(loop->controller->c);
-    loop->plant->free_instance(loop->plant->c);
+static void free_loop(Loop *loop, int fmi3) {
+    Fmu *fmus[3] = {loop->reference, loop->controller, loop->plant};
+    for (int k = 0; k < 3; k++) {
+        if (fmi3)
+            fmus[k]->free_instance3(fmus[k]->c3);
+        else
+            fmus[k]->free_instance(fmus[k]->c);
+    }
 }
 
 /* Gauss-Seidel: each FMU is brought to t + h before its outputs feed the next. */
@@ -323,6 +368,28 @@ __attribute__((noinline)) static double gauss_seidel_loop(Loop *l) {
         check(p->step(p->c, t, H, fmi2True), "plant doStep");
     }
     check(l->plant->get(l->plant->c, l->state_vr, 4, x), "plant get");
+    return x[0];
+}
+
+/* The Gauss-Seidel loop through the fmi3 functions. */
+__attribute__((noinline)) static double gauss_seidel3_loop(Loop *l) {
+    double x[4], in[9], tau;
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    for (int n = 0; n < STEPS; n++) {
+        double t = n * H;
+        Fmu *r = l->reference, *c = l->controller, *p = l->plant;
+        check(r->step3(r->c3, t, H, fmi3True, &event, &terminate, &early, &last), "reference doStep");
+        check(r->get3(r->c3, l->reference_vr, 5, in + 4, 5), "reference get");
+        check(p->get3(p->c3, l->state_vr, 4, x, 4), "plant get");
+        memcpy(in, x, sizeof x);
+        check(c->set3(c->c3, l->input_vr, 9, in, 9), "controller set");
+        check(c->step3(c->c3, t, H, fmi3True, &event, &terminate, &early, &last), "controller doStep");
+        check(c->get3(c->c3, &l->tau_vr, 1, &tau, 1), "controller get");
+        check(p->set3(p->c3, &l->plant_tau_vr, 1, &tau, 1), "plant set");
+        check(p->step3(p->c3, t, H, fmi3True, &event, &terminate, &early, &last), "plant doStep");
+    }
+    check(l->plant->get3(l->plant->c3, l->state_vr, 4, x, 4), "plant get");
     return x[0];
 }
 
@@ -411,13 +478,14 @@ static Loop loop_of(Fmus *f, int i) {
     return loop;
 }
 
-/* One round of a loop through FMUs, fresh instances, instantiation not timed. */
-static double time_loop(Loop *loop, double (*run)(Loop *), double *final_q1) {
-    instantiate_loop(loop);
+/* One round of a loop through FMUs (FMI 3.0 if fmi3), fresh instances,
+ * instantiation not timed. */
+static double time_loop(Loop *loop, double (*run)(Loop *), int fmi3, double *final_q1) {
+    instantiate_loop(loop, fmi3);
     double started = now();
     *final_q1 = run(loop);
     double ns = 1e9 * (now() - started) / STEPS;
-    free_loop(loop);
+    free_loop(loop, fmi3);
     return ns;
 }
 
@@ -468,13 +536,23 @@ int main(int argc, char **argv) {
         Loop unchecked_loop = unchecked_dir ? loop_of(&unchecked, i) : loop;
 
         /* The unchecked variant last: it runs only if its directory is given. */
-        enum { GAUSS_SEIDEL, PROJECT_ORDER, PLAIN_C, PLAIN_C_CONSTANTS, PLAIN_C_LAW_FIRST, UNCHECKED, VARIANTS };
+        enum {
+            GAUSS_SEIDEL,
+            PROJECT_ORDER,
+            PLAIN_C,
+            PLAIN_C_CONSTANTS,
+            PLAIN_C_LAW_FIRST,
+            GAUSS_SEIDEL_FMI3,
+            UNCHECKED,
+            VARIANTS
+        };
         Variant variants[VARIANTS] = {
             [GAUSS_SEIDEL] = {.name = "gauss_seidel"},
             [PROJECT_ORDER] = {.name = "project_order"},
             [PLAIN_C] = {.name = "plain_c"},
             [PLAIN_C_CONSTANTS] = {.name = "plain_c_constants"},
             [PLAIN_C_LAW_FIRST] = {.name = "plain_c_law_first"},
+            [GAUSS_SEIDEL_FMI3] = {.name = "gauss_seidel_fmi3"},
             [UNCHECKED] = {.name = "gauss_seidel_unchecked"},
         };
         int variant_count = unchecked_dir ? VARIANTS : UNCHECKED;
@@ -483,9 +561,10 @@ int main(int argc, char **argv) {
             for (int v = 0; v < variant_count; v++) {
                 double *ns = &variants[v].ns[round], *q1 = &variants[v].final_q1, started;
                 switch (v) {
-                case GAUSS_SEIDEL: *ns = time_loop(&loop, gauss_seidel_loop, q1); break;
-                case PROJECT_ORDER: *ns = time_loop(&loop, project_loop, q1); break;
-                case UNCHECKED: *ns = time_loop(&unchecked_loop, gauss_seidel_loop, q1); break;
+                case GAUSS_SEIDEL: *ns = time_loop(&loop, gauss_seidel_loop, 0, q1); break;
+                case PROJECT_ORDER: *ns = time_loop(&loop, project_loop, 0, q1); break;
+                case GAUSS_SEIDEL_FMI3: *ns = time_loop(&loop, gauss_seidel3_loop, 1, q1); break;
+                case UNCHECKED: *ns = time_loop(&unchecked_loop, gauss_seidel_loop, 0, q1); break;
                 default:
                     started = now();
                     *q1 = v == PLAIN_C             ? plain_loop(i)

@@ -2,7 +2,8 @@
 machine's load cannot move, beside the timings of closed_loop_cost.c.
 
 For each controller and each loop of closed_loop_cost.c (gauss_seidel_loop,
-project_loop, plain_loop, plain_constants_loop, plain_law_first_loop, and
+project_loop, plain_loop, plain_constants_loop, plain_law_first_loop,
+gauss_seidel3_loop, and
 gauss_seidel_loop on the unchecked binaries if their directory is given),
 runs one round under
 `valgrind --tool=callgrind --toggle-collect=<loop>`, so that only the
@@ -29,6 +30,7 @@ LOOPS = {
     "plain_c": "plain_loop",
     "plain_c_constants": "plain_constants_loop",
     "plain_c_law_first": "plain_law_first_loop",
+    "gauss_seidel_fmi3": "gauss_seidel3_loop",
 }
 # The unchecked binaries' Gauss-Seidel loop: gauss_seidel_loop run with their
 # directory as the FMU directory.

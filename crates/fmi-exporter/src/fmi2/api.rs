@@ -454,18 +454,50 @@ unsafe fn get<T: HostValue>(
     nvr: usize,
     value: *mut T::C,
 ) -> fmi2Status {
-    if let Some(instance) = c.instance()
-        && !vr.is_null()
-        && !value.is_null()
-    {
-        // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
-        let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
-        if instance.read_ready::<T>(function, vrs, out) {
-            return fmi2OK;
-        }
+    // SAFETY: the caller's contract, passed on.
+    if unsafe { get_ready::<T>(c, function, vr, nvr, value) } {
+        return fmi2OK;
     }
     // SAFETY: the caller's contract, passed on.
     unsafe { get_in_full::<T>(c, function, vr, nvr, value) }
+}
+
+/// The getters' common case ([`Instance::read_ready`]): true if it read
+/// the values, false if it did nothing and the full path must decide.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(always)]
+unsafe fn get_ready<T: HostValue>(
+    c: Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T::C,
+) -> bool {
+    let Some(instance) = c.instance() else { return false };
+    if vr.is_null() || value.is_null() {
+        return false;
+    }
+    // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
+    let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
+    instance.read_ready::<T>(function, vrs, out)
+}
+
+/// `fmi2GetReal`'s common case, for `fmi3GetFloat64` to try first: true if
+/// it read the values (all checks passed), false if it did nothing.
+///
+/// # Safety
+/// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
+#[inline(always)]
+pub(crate) unsafe fn real_read_ready(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> bool {
+    // SAFETY: the caller's contract.
+    unsafe { get_ready::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
 }
 
 /// The getters in full: checks both arrays, then reads.
@@ -514,18 +546,50 @@ unsafe fn set<T: HostValue>(
     nvr: usize,
     value: *const T::C,
 ) -> fmi2Status {
-    if let Some(instance) = c.instance()
-        && !vr.is_null()
-        && !value.is_null()
-    {
-        // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
-        let (vrs, values) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
-        if instance.write_ready::<T>(function, vrs, values) {
-            return fmi2OK;
-        }
+    // SAFETY: the caller's contract, passed on.
+    if unsafe { set_ready::<T>(c, function, vr, nvr, value) } {
+        return fmi2OK;
     }
     // SAFETY: the caller's contract, passed on.
     unsafe { set_in_full::<T>(c, function, vr, nvr, value) }
+}
+
+/// The setters' common case ([`Instance::write_ready`]): true if it stored
+/// the values, false if it changed nothing and the full path must decide.
+///
+/// # Safety
+/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+#[inline(always)]
+unsafe fn set_ready<T: HostValue>(
+    c: Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T::C,
+) -> bool {
+    let Some(instance) = c.instance() else { return false };
+    if vr.is_null() || value.is_null() {
+        return false;
+    }
+    // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
+    let (vrs, values) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
+    instance.write_ready::<T>(function, vrs, values)
+}
+
+/// `fmi2SetReal`'s common case, for `fmi3SetFloat64` to try first: true if
+/// it stored the values (all checks passed), false if it changed nothing.
+///
+/// # Safety
+/// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
+#[inline(always)]
+pub(crate) unsafe fn real_write_ready(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> bool {
+    // SAFETY: the caller's contract.
+    unsafe { set_ready::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
 }
 
 /// The setters in full: checks both arrays, then writes.

@@ -348,6 +348,14 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     const NAME: &str = "fmi3GetFloat64";
+    // The common case first, as fmi2GetReal's: all checks passed (a `time`
+    // among the references is no variable of the store and fails them).
+    // SAFETY: the host's contract on the instance and on both arrays.
+    if nValueReferences == nValues
+        && unsafe { fmi2::real_read_ready(instance, valueReferences, nValueReferences, values) }
+    {
+        return fmi3OK;
+    }
     // SAFETY: the host's contract.
     if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
         return fmi3Error;
@@ -388,6 +396,15 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     const NAME: &str = "fmi3SetFloat64";
+    // The common case first, as fmi2SetReal's: all checks passed (a `time`
+    // among the references is no variable of the store and fails them,
+    // changing nothing).
+    // SAFETY: the host's contract on the instance and on both arrays.
+    if nValueReferences == nValues
+        && unsafe { fmi2::real_write_ready(instance, valueReferences, nValueReferences, values) }
+    {
+        return fmi3OK;
+    }
     // SAFETY: the host's contract.
     if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
         return fmi3Error;
@@ -1148,15 +1165,22 @@ pub unsafe extern "C" fn fmi3DoStep(
     lastSuccessfulTime: *mut fmi3Float64,
 ) -> fmi3Status {
     const NAME: &str = "fmi3DoStep";
-    let flags = [
-        (eventHandlingNeeded, "eventHandlingNeeded"),
-        (terminateSimulation, "terminateSimulation"),
-        (earlyReturn, "earlyReturn"),
-        (lastSuccessfulTime as *mut bool, "lastSuccessfulTime"),
-    ];
-    // SAFETY: the host's contract.
-    if let Err(status) = unsafe { check_outputs(instance, NAME, &flags) } {
-        return status;
+    // The names of the outputs only for a refusal, off the common path.
+    if eventHandlingNeeded.is_null()
+        || terminateSimulation.is_null()
+        || earlyReturn.is_null()
+        || lastSuccessfulTime.is_null()
+    {
+        let flags = [
+            (eventHandlingNeeded, "eventHandlingNeeded"),
+            (terminateSimulation, "terminateSimulation"),
+            (earlyReturn, "earlyReturn"),
+            (lastSuccessfulTime as *mut bool, "lastSuccessfulTime"),
+        ];
+        // SAFETY: the host's contract.
+        if let Err(status) = unsafe { check_outputs(instance, NAME, &flags) } {
+            return status;
+        }
     }
     // SAFETY: the host's contract.
     let status = unsafe {
