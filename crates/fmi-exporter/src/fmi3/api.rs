@@ -350,8 +350,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     const NAME: &str = "fmi3GetFloat64";
     // The common case first, as fmi2GetReal's: all checks passed (a `time`
     // among the references is no variable of the store and fails them).
-    // SAFETY: the host's contract on the instance and on both arrays.
     if nValueReferences == nValues
+        // SAFETY: the host's contract on the instance and on both arrays.
         && unsafe { fmi2::real_read_ready(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
@@ -399,8 +399,8 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     // The common case first, as fmi2SetReal's: all checks passed (a `time`
     // among the references is no variable of the store and fails them,
     // changing nothing).
-    // SAFETY: the host's contract on the instance and on both arrays.
     if nValueReferences == nValues
+        // SAFETY: the host's contract on the instance and on both arrays.
         && unsafe { fmi2::real_write_ready(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
