@@ -684,8 +684,6 @@ mod model_exchange {
         let spec = world.fmu.spec;
         let model = world.fmu.model;
         let ok = |allowed: bool| if allowed { fmi2OK } else { fmi2Error };
-        let mut flags = [true; 6];
-        let mut next_event_time = -1.0f64;
         // SAFETY: `c` is a live instance; each pointer below is valid for its
         // call, or NULL where the operation says, which the exporter must detect.
         let (name, got, want): (&str, fmi2Status, fmi2Status) = unsafe {
@@ -740,7 +738,8 @@ mod model_exchange {
                 MeOp::UpdateDiscreteStates { null } => {
                     let null = (null < 6).then_some(null as usize);
                     let want = ok(me_allowed("fmi3UpdateDiscreteStates", state) && null.is_none());
-                    let [a, b, cc, d, e, _] = &mut flags;
+                    let (mut flags, mut next_event_time) = ([true; 5], -1.0f64);
+                    let [a, b, cc, d, e] = &mut flags;
                     let mut outputs: [*mut bool; 6] = [a, b, cc, d, e, &mut next_event_time as *mut f64 as *mut bool];
                     if let Some(i) = null {
                         outputs[i] = ptr::null_mut();

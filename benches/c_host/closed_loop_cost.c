@@ -512,17 +512,17 @@ int main(int argc, char **argv) {
     static Fmus fmus, unchecked;
     load_all(&fmus, argv[1]);
     if (unchecked_dir) load_all(&unchecked, unchecked_dir);
-    Fmu plant = fmus.plant;
+    const Fmu *plant = &fmus.plant;
 
     /* One instantiation timed on its own: the first in the process. */
     double t0 = now();
-    fmi2Component first = plant.instantiate("first", fmi2CoSimulation, plant.guid, "", &CALLBACKS, fmi2False, fmi2False);
+    fmi2Component first = plant->instantiate("first", fmi2CoSimulation, plant->guid, "", &CALLBACKS, fmi2False, fmi2False);
     double first_instantiate_us = 1e6 * (now() - t0);
-    plant.free_instance(first);
+    plant->free_instance(first);
     t0 = now();
-    first = plant.instantiate("second", fmi2CoSimulation, plant.guid, "", &CALLBACKS, fmi2False, fmi2False);
+    first = plant->instantiate("second", fmi2CoSimulation, plant->guid, "", &CALLBACKS, fmi2False, fmi2False);
     double second_instantiate_us = 1e6 * (now() - t0);
-    plant.free_instance(first);
+    plant->free_instance(first);
 
     double load_start = load_average();
     printf("{\n  \"steps_per_round\": %d,\n  \"rounds\": %d,\n", STEPS, rounds);

@@ -26,6 +26,8 @@ def main(out: Path, binary: Path | None) -> None:
         extract(str(fmu), unzipdir=str(target))
         description = read_model_description(str(fmu))
         fmi3 = REPO / "dist" / "fmi3" / f"{model}.fmu"
+        if not fmi3.is_file():
+            raise SystemExit(f"no {fmi3}: scripts/build-fmus builds it")
         fmi3_description = read_model_description(str(fmi3))
         with zipfile.ZipFile(fmu) as a, zipfile.ZipFile(fmi3) as b:
             same = a.read(f"binaries/linux64/{model}.so") == b.read(f"binaries/x86_64-linux/{model}.so")
