@@ -904,8 +904,8 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                         deserialize_own(ctx, &bytes)
                     }
                     "own state saved after 1 step" => {
-                        // SAFETY: `c` is a live instance the exporter made (an Instance).
-                        let interface = (*(c as *const Instance)).interface;
+                        // SAFETY: `c` is a live instance the exporter made.
+                        let interface = fmi_exporter::testing::inspect(c).expect("a live instance").interface;
                         let mut stepped = if interface == fmi_exporter::Interface::ModelExchange {
                             let mut stepped = Fmu::new_model_exchange(ctx.model);
                             stepped.initialize_model_exchange(0.0, &[]);
@@ -1289,8 +1289,10 @@ fn check_row(row: &Row) {
     // The state afterwards.
     let alive = ctx.fmu.as_ref().filter(|f| !f.c.is_null());
     let after = match (&outcome, alive, &ctx.created) {
-        // SAFETY: `c` is a live instance the exporter made (an Instance).
-        (Outcome::Instance(true), _, Some((c, _))) => unsafe { (*(*c as *const Instance)).state.name().to_string() },
+        (Outcome::Instance(true), _, Some((c, _))) => {
+            // SAFETY: `c` is a live instance the exporter made.
+            unsafe { fmi_exporter::testing::inspect(*c) }.expect("a live instance").state.name().to_string()
+        }
         (Outcome::Freed, ..) => "freed".into(),
         (_, Some(fmu), _) if Some(fmu.state()) == state_before => "same".into(),
         (_, Some(fmu), _) => fmu.state().name().into(),

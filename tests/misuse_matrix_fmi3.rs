@@ -651,8 +651,9 @@ fn observe(row: &Row, differs: impl Fn(&str, &str) -> bool) -> Option<(String, S
     let outcome = run(fmu.as_mut(), row, &mut untouched);
     let after: String = match (&outcome, fmu.as_ref().filter(|f| !f.c.is_null())) {
         (Outcome::Instance(c, _), _) => {
-            // SAFETY: a live instance the exporter made (an FMI 2.0 Instance).
-            fmi3_state_name(unsafe { (*(*c as *const fmi_exporter::fmi2::instance::Instance)).state.name() }).into()
+            // SAFETY: a live instance the exporter made.
+            let view = unsafe { fmi_exporter::testing::inspect(*c) }.expect("a live instance");
+            fmi3_state_name(view.state.name()).into()
         }
         (Outcome::Freed, _) => "freed".into(),
         (_, Some(f)) if before.as_ref().map(|b| b.2) == Some(f.state()) => "same".into(),

@@ -26,7 +26,6 @@ mod common;
 
 use common::reference_model::*;
 use common::*;
-use fmi_exporter::fmi2::instance::Instance;
 use fmi_exporter::fmi2::state::InstanceState;
 use fmi_exporter::{Causality, Type};
 use proptest::prelude::*;
@@ -854,10 +853,9 @@ fn run_instance_op(world: &mut World, op: &Op) {
 /// exactly the predicted FMU states.
 fn check_world(world: &World, op: &Op) {
     for slot in world.slots.iter().flatten() {
-        // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
-        let instance = unsafe { &*(slot.fmu.c as *const Instance) };
+        let instance = slot.fmu.view();
         assert_eq!(instance.state, slot.predicted.state, "{} after {op:?}", slot.model);
-        assert_eq!(instance.live_fmu_states(), slot.states.len(), "FMU states held by {} after {op:?}", slot.model);
+        assert_eq!(instance.live_fmu_states, slot.states.len(), "FMU states held by {} after {op:?}", slot.model);
     }
 }
 
@@ -1252,8 +1250,8 @@ mod model_exchange {
         } else {
             assert!(since.iter().all(|r| r.category != "logStatusError"), "{name}: fmi2OK but {since:?}");
         }
-        // SAFETY: `c` is a live instance the exporter made (an Instance).
-        let instance = unsafe { &*(c as *const Instance) };
+        // SAFETY: `c` is a live instance the exporter made.
+        let instance = unsafe { fmi_exporter::testing::inspect(c) }.expect("a live instance");
         assert_eq!(instance.state, world.predicted.state, "{} after {op:?}", world.model);
         // Inputs and parameters hold exactly the predicted values.
         if !matches!(world.predicted.state, S::Instantiated) {

@@ -494,9 +494,9 @@ fn check(s: &Slot, function: &str, got: fmi2Status, want: fmi2Status, log_start:
     }
     assert!(since.iter().all(|r| !r.message.contains("fmi2")), "an FMI 2.0 name in {since:?}");
     // SAFETY: `c` is a live instance an instantiation returned.
-    let instance = unsafe { &*(s.c as *const fmi_exporter::fmi2::instance::Instance) };
+    let instance = unsafe { fmi_exporter::testing::inspect(s.c) }.expect("a live instance");
     assert_eq!(instance.state, s.predicted.state, "{} after {op:?}", s.model);
-    assert_eq!(instance.live_fmu_states(), s.states.len(), "FMU states of {} after {op:?}", s.model);
+    assert_eq!(instance.live_fmu_states, s.states.len(), "FMU states of {} after {op:?}", s.model);
 }
 
 fn run_sequence(ops: &[Op]) {
@@ -896,8 +896,8 @@ mod model_exchange {
             assert!(since.iter().all(|r| r.category != "logStatusError"), "{name}: fmi3OK but {since:?}");
         }
         assert!(since.iter().all(|r| !r.message.contains("fmi2")), "an FMI 2.0 name in {since:?}");
-        // SAFETY: `c` is a live instance the exporter made (an Instance).
-        let instance = unsafe { &*(c as *const fmi_exporter::fmi2::instance::Instance) };
+        // SAFETY: `c` is a live instance the exporter made.
+        let instance = unsafe { fmi_exporter::testing::inspect(c) }.expect("a live instance");
         assert_eq!(instance.state, world.predicted.state, "{model} after {op:?}");
         // Inputs and parameters hold exactly the predicted values, and `time` the predicted time.
         if !matches!(world.predicted.state, S::Instantiated) {

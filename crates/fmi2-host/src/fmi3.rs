@@ -116,13 +116,17 @@ impl Fmu3 {
         xml::time_value_reference(self.spec)
     }
 
-    /// The FMI 3.0 name of the instance's state (white-box: read from the
-    /// FMI 2.0 instance under it; its step complete is FMI 3.0's Step Mode).
+    /// The FMI 3.0 name of the instance's state, as the exporter's test
+    /// accessor reads it (its step complete is FMI 3.0's Step Mode).
     pub fn state(&self) -> &'static str {
+        fmi3_state_name(self.view().state.name())
+    }
+
+    /// The instance as the exporter's test accessor shows it.
+    pub fn view(&self) -> fmi_exporter::testing::InstanceView {
         assert!(!self.c.is_null(), "instance already freed");
         // SAFETY: `c` is a live instance an instantiation returned.
-        let state = unsafe { (*(self.c as *const fmi_exporter::fmi2::instance::Instance)).state };
-        fmi3_state_name(state.name())
+        unsafe { fmi_exporter::testing::inspect(self.c) }.expect("an instance of the linked exports")
     }
 
     pub fn enter_initialization_mode(&self, start: f64) -> fmi3Status {

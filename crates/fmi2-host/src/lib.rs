@@ -485,19 +485,22 @@ impl Fmu {
         vr(self.spec, name)
     }
 
-    /// The instance's state machine state, read from the instance itself
-    /// (white-box: only for instances of the linked exports).
+    /// The instance's state machine state, as the exporter's test accessor
+    /// reads it (only for instances of the linked exports).
     pub fn state(&self) -> fmi_exporter::fmi2::state::InstanceState {
-        assert!(!self.c.is_null(), "instance already freed");
-        // SAFETY: `c` is a live instance that fmi2Instantiate returned.
-        unsafe { (*(self.c as *const fmi_exporter::fmi2::instance::Instance)).state }
+        self.view().state
     }
 
-    /// The FMU states this instance holds (white-box, as [`Fmu::state`]).
+    /// How many FMU states the instance holds for the host.
     pub fn live_fmu_states(&self) -> usize {
+        self.view().live_fmu_states
+    }
+
+    /// The instance as the exporter's test accessor shows it.
+    pub fn view(&self) -> fmi_exporter::testing::InstanceView {
         assert!(!self.c.is_null(), "instance already freed");
-        // SAFETY: as in `state`.
-        unsafe { (*(self.c as *const fmi_exporter::fmi2::instance::Instance)).live_fmu_states() }
+        // SAFETY: `c` is a live instance that fmi2Instantiate returned.
+        unsafe { fmi_exporter::testing::inspect(self.c) }.expect("an instance of the linked exports")
     }
 
     pub fn setup_experiment(&self, start_time: f64) {
