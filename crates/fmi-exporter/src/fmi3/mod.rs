@@ -8,4 +8,5 @@
 pub mod api;
 pub mod messages;
 pub mod types;
+pub mod unsupported;
 pub mod xml;
