@@ -28,6 +28,7 @@ pub mod registry;
 pub mod snapshot;
 #[cfg(feature = "package")]
 pub mod ssv;
+pub mod standard;
 pub mod testing;
 pub mod units;
 pub mod variables;

@@ -780,8 +780,10 @@ fn not_provided(c: Component, function: Function, capability: &str) -> fmi2Statu
 /// (`Capabilities::fmu_state`): the six FMU state functions are then not
 /// provided.
 fn without_fmu_states(instance: &Instance, function: Function) -> Option<fmi2Status> {
-    (!instance.spec.capabilities.fmu_state)
-        .then(|| instance.error(function, "not provided (canGetAndSetFMUstate=\"false\" in modelDescription.xml)"))
+    (!instance.spec.capabilities.fmu_state).then(|| {
+        let flag = instance.standard().fmu_state_flag();
+        instance.error(function, &format!("not provided ({flag}=\"false\" in modelDescription.xml)"))
+    })
 }
 
 const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state belongs to the instance that made it; serialize it to move it to another)";
@@ -921,7 +923,10 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
         if size < needed {
             return instance.error(
                 function,
-                &format!("size {size} is too small: the FMU state needs {needed} bytes (fmi2SerializedFMUstateSize)"),
+                &format!(
+                    "size {size} is too small: the FMU state needs {needed} bytes ({})",
+                    instance.function_name(Function::SerializedFMUstateSize)
+                ),
             );
         }
         // SAFETY: the standard makes `serializedState` NULL or `size`
@@ -996,8 +1001,8 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     let c = unsafe { Component::new(c) };
     call_with(c, function, arguments, |instance| {
         if !instance.spec.capabilities.directional_derivative {
-            return instance
-                .error(function, "not provided (providesDirectionalDerivative=\"false\" in modelDescription.xml)");
+            let flag = instance.standard().directional_derivatives_flag();
+            return instance.error(function, &format!("not provided ({flag}=\"false\" in modelDescription.xml)"));
         }
         // SAFETY: the standard makes each array NULL or of its stated length.
         let (unknowns, knowns, seeds, out) = unsafe {
@@ -1112,7 +1117,10 @@ unsafe fn status_query<T>(
                     instance.log(
                         fmi2Discard,
                         crate::logging::LogCategory::Discard,
-                        &format!("{}: status kind {kind} is not available (steps are synchronous)", function.name()),
+                        &format!(
+                            "{}: status kind {kind} is not available (steps are synchronous)",
+                            instance.function_name(function)
+                        ),
                     );
                     fmi2Discard
                 }

@@ -17,6 +17,7 @@ use super::types::*;
 use crate::logging::{LogCategory, LogFilter};
 use crate::model::{Interface, Model, ModelSpec, Values};
 use crate::snapshot::{self, InstanceSnapshot};
+use crate::standard::Standard;
 use crate::variables::{Causality, Dependencies, Initial, Type, Variability, Variable, format_number};
 use std::ffi::{CString, c_char, c_void};
 
@@ -52,13 +53,18 @@ pub enum LogCallback {
     /// FMI 2.0's variadic `fmi2CallbackLogger`.
     Fmi2(unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)),
     /// FMI 3.0's `fmi3LogMessageCallback` (no instance name, no format).
-    /// The messages are written once, in FMI 2.0's terms; they reach an
-    /// FMI 3.0 host with its function and attribute names
-    /// ([`crate::fmi3::messages::translate`]).
     Fmi3(unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status, fmi2String, fmi2String)),
 }
 
 impl Logger {
+    /// The standard of the host's logger, which is the instance's.
+    pub fn standard(&self) -> Standard {
+        match self.callback {
+            LogCallback::Fmi2(_) => Standard::Fmi2,
+            LogCallback::Fmi3(_) => Standard::Fmi3,
+        }
+    }
+
     /// Sends one message; to FMI 2.0's logger always through a `"%s"` format.
     pub fn send(&self, instance_name: &CString, status: fmi2Status, category: &str, message: &str) {
         let category = CString::new(category).unwrap_or_default();
@@ -80,8 +86,7 @@ impl Logger {
                 }
             }
             LogCallback::Fmi3(callback) => {
-                let message = crate::fmi3::messages::translate(message).replace('\0', " ");
-                let message = CString::new(message).unwrap_or_default();
+                let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
                 // SAFETY: as above.
                 unsafe { callback(self.environment, status, category.as_ptr(), message.as_ptr()) }
             }
@@ -100,10 +105,10 @@ pub struct FmuState {
 }
 
 pub struct Instance {
-    pub magic: u64,
-    pub spec: &'static ModelSpec,
+    pub(crate) magic: u64,
+    pub(crate) spec: &'static ModelSpec,
     /// Co-simulation or Model Exchange, as the host asked in fmi2Instantiate.
-    pub interface: Interface,
+    pub(crate) interface: Interface,
     /// The continuous states as (state, derivative) value references, in
     /// the order of the Model Exchange state vector.
     continuous_states: Box<[(fmi2ValueReference, fmi2ValueReference)]>,
@@ -112,7 +117,7 @@ pub struct Instance {
     name: CString,
     logger: Logger,
     filter: LogFilter,
-    pub state: InstanceState,
+    pub(crate) state: InstanceState,
     time: f64,
     last_successful_time: f64,
     /// The stop time the host declared in fmi2SetupExperiment, if any.
@@ -336,8 +341,20 @@ impl Instance {
     /// Logs `message` as the reason for refusing `function` and returns
     /// fmi2Error.
     pub fn error(&self, function: Function, message: &str) -> fmi2Status {
-        self.log(fmi2Status::fmi2Error, LogCategory::Error, &format!("{}: {message}", function.name()));
+        self.log(fmi2Status::fmi2Error, LogCategory::Error, &format!("{}: {message}", self.function_name(function)));
         fmi2Status::fmi2Error
+    }
+
+    /// The standard the instance was made by, which names everything its
+    /// messages mention.
+    #[inline]
+    pub fn standard(&self) -> Standard {
+        self.logger.standard()
+    }
+
+    /// The C name of `function` in the instance's standard.
+    pub fn function_name(&self, function: Function) -> &'static str {
+        self.standard().function(function)
     }
 
     /// The state machine's verdict on calling `function` now.
@@ -353,9 +370,9 @@ impl Instance {
         // folds away for the common functions.
         // An FMI 3.0 instance (the only kind with FMI 3.0's logger) follows
         // FMI 3.0's state machine where it differs from FMI 2.0's.
-        let allowed = match self.logger.callback {
-            LogCallback::Fmi3(_) => function.allowed_in_fmi3(self.state),
-            LogCallback::Fmi2(_) => function.allowed_in(self.state),
+        let allowed = match self.standard() {
+            Standard::Fmi3 => function.allowed_in_fmi3(self.state),
+            Standard::Fmi2 => function.allowed_in(self.state),
         };
         allowed && function.interface().is_none_or(|i| i == self.interface)
     }
@@ -371,7 +388,13 @@ impl Instance {
     #[cold]
     #[inline(never)]
     pub fn trace_call(&self, function: Function, state: InstanceState, arguments: &str, status: fmi2Status) {
-        let message = format!("{}({arguments}) in state {} -> {}", function.name(), state.name(), status_name(status));
+        let standard = self.standard();
+        let message = format!(
+            "{}({arguments}) in state {} -> {}",
+            standard.function(function),
+            standard.state(state),
+            standard.status(status)
+        );
         self.log(status, LogCategory::Calls, &message);
     }
 
@@ -382,12 +405,13 @@ impl Instance {
             Some(interface) if interface != self.interface => self.error(
                 function,
                 &format!(
-                    "a {} function, and this instance was made for {} (the fmuType given to fmi2Instantiate)",
+                    "a {} function, and this instance was made for {} ({})",
                     interface.name(),
-                    self.interface.name()
+                    self.interface.name(),
+                    self.standard().interface_chosen_by()
                 ),
             ),
-            _ => self.error(function, &format!("not allowed in state {}", self.state.name())),
+            _ => self.error(function, &format!("not allowed in state {}", self.standard().state(self.state))),
         }
     }
 
@@ -397,7 +421,7 @@ impl Instance {
         self.log(
             fmi2Status::fmi2Fatal,
             LogCategory::Error,
-            &format!("{}: internal error ({what}); the instance can no longer be used", function.name()),
+            &format!("{}: internal error ({what}); the instance can no longer be used", self.function_name(function)),
         );
         fmi2Status::fmi2Fatal
     }
@@ -863,11 +887,13 @@ impl Instance {
             format!("{} is computed by the model and cannot be set", variable.name)
         } else if variable.variability == Variability::Tunable && self.state == InstanceState::ContinuousTimeMode {
             format!(
-                "{} is a tunable parameter, which can be set in event mode (fmi2EnterEventMode) but not in continuous-time mode",
-                variable.name
+                "{} is a tunable parameter, which can be set in event mode ({}) but not in continuous-time mode",
+                variable.name,
+                self.function_name(Function::EnterEventMode)
             )
         } else {
-            format!("{} can only be set before initialization ends (state is {})", variable.name, self.state.name())
+            let state = self.standard().state(self.state);
+            format!("{} can only be set before initialization ends (state is {state})", variable.name)
         };
         self.error(function, &reason)
     }
@@ -1039,9 +1065,10 @@ impl Instance {
             Some(stop) => self.error(
                 function,
                 &format!(
-                    "the step would end at {}, after the stopTime {} declared in fmi2SetupExperiment",
+                    "the step would end at {}, after the stopTime {} declared in {}",
                     format_number(end),
-                    format_number(stop)
+                    format_number(stop),
+                    self.function_name(Function::SetupExperiment)
                 ),
             ),
             None => self.error(function, "the step was refused"),
@@ -1062,15 +1089,17 @@ impl Instance {
         self.computed.put_back(self.values.as_mut_slice());
         self.derivatives_changed();
         let (from, step, kept) = (format_number(from), format_number(step), format_number(self.time));
-        if matches!(self.logger.callback, LogCallback::Fmi3(_)) {
+        let [do_step, set_fmu_state, reset] =
+            [Function::DoStep, Function::SetFMUstate, Function::Reset].map(|f| self.function_name(f));
+        if self.standard() == Standard::Fmi3 {
             if model == ModelAfterDiscard::Unchanged {
                 self.log(
                     fmi2Status::fmi2Discard,
                     LogCategory::Discard,
                     &format!(
-                        "fmi2DoStep: step from t = {from} by {step} discarded: {reason}; the instance is as it was \
+                        "{do_step}: step from t = {from} by {step} discarded: {reason}; the instance is as it was \
                          at t = {kept}: step again from there (a shorter step, other inputs), restore an earlier \
-                         FMU state with fmi2SetFMUstate, or start again with fmi2Reset"
+                         FMU state with {set_fmu_state}, or start again with {reset}"
                     ),
                 );
                 return fmi2Status::fmi2Discard;
@@ -1081,7 +1110,7 @@ impl Instance {
                 &format!(
                     "the step from t = {from} by {step} failed: {reason}; the values at t = {kept} are kept, but \
                      the model had completed the step and may not be as it was: restore an earlier FMU state \
-                     with fmi2SetFMUstate, or start again with fmi2Reset"
+                     with {set_fmu_state}, or start again with {reset}"
                 ),
             );
         }
@@ -1090,8 +1119,8 @@ impl Instance {
             fmi2Status::fmi2Discard,
             LogCategory::Discard,
             &format!(
-                "fmi2DoStep: step from t = {from} by {step} discarded: {reason}; the values at t = {kept} are \
-                 kept. To go on, restore an earlier FMU state with fmi2SetFMUstate, or start again with fmi2Reset"
+                "{do_step}: step from t = {from} by {step} discarded: {reason}; the values at t = {kept} are \
+                 kept. To go on, restore an earlier FMU state with {set_fmu_state}, or start again with {reset}"
             ),
         );
         fmi2Status::fmi2Discard
@@ -1132,7 +1161,7 @@ impl Instance {
         if !Function::GetFMUstate.allowed_in(snapshot.state) {
             return Err(format!(
                 "the FMU state is in state {}, in which no FMU state can be saved",
-                snapshot.state.name()
+                self.standard().state(snapshot.state)
             ));
         }
         let values = Values::from_slice(&snapshot.values);
@@ -1150,7 +1179,7 @@ impl Instance {
         {
             return Err(format!(
                 "the FMU state is in state {} of {}, and this instance was made for {}",
-                snapshot.state.name(),
+                self.standard().state(snapshot.state),
                 interface.name(),
                 self.interface.name()
             ));

@@ -213,7 +213,7 @@ impl Function {
         Self::GetNominalsOfContinuousStates,
     ];
 
-    /// The C name of the function, for log messages.
+    /// The FMI 2.0 C name of the function (FMI 3.0's: [`Function::fmi3_name`]).
     pub fn name(self) -> &'static str {
         match self {
             Self::SetDebugLogging => "fmi2SetDebugLogging",
@@ -257,6 +257,55 @@ impl Function {
             Self::GetContinuousStates => "fmi2GetContinuousStates",
             Self::GetDerivatives => "fmi2GetDerivatives",
             Self::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
+        }
+    }
+
+    /// The function of the same meaning in FMI 3.0, for its messages: the
+    /// FMI 3.0 function an FMI 3.0 call runs this work for (FMI 2.0's
+    /// `fmi2SetupExperiment` is part of `fmi3EnterInitializationMode`).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Self::SetDebugLogging => "fmi3SetDebugLogging",
+            Self::FreeInstance => "fmi3FreeInstance",
+            Self::SetupExperiment => "fmi3EnterInitializationMode",
+            Self::EnterInitializationMode => "fmi3EnterInitializationMode",
+            Self::ExitInitializationMode => "fmi3ExitInitializationMode",
+            Self::Terminate => "fmi3Terminate",
+            Self::Reset => "fmi3Reset",
+            Self::GetReal => "fmi3GetFloat64",
+            Self::GetInteger => "fmi3GetInt32",
+            Self::GetBoolean => "fmi3GetBoolean",
+            Self::GetString => "fmi3GetString",
+            Self::SetReal => "fmi3SetFloat64",
+            Self::SetInteger => "fmi3SetInt32",
+            Self::SetBoolean => "fmi3SetBoolean",
+            Self::SetString => "fmi3SetString",
+            Self::GetFMUstate => "fmi3GetFMUState",
+            Self::SetFMUstate => "fmi3SetFMUState",
+            Self::FreeFMUstate => "fmi3FreeFMUState",
+            Self::SerializedFMUstateSize => "fmi3SerializedFMUStateSize",
+            Self::SerializeFMUstate => "fmi3SerializeFMUState",
+            Self::DeSerializeFMUstate => "fmi3DeserializeFMUState",
+            Self::GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
+            Self::SetRealInputDerivatives => "fmi3SetRealInputDerivatives",
+            Self::GetRealOutputDerivatives => "fmi3GetOutputDerivatives",
+            Self::DoStep => "fmi3DoStep",
+            Self::CancelStep => "fmi3CancelStep",
+            Self::GetStatus => "fmi3GetStatus",
+            Self::GetRealStatus => "fmi3GetRealStatus",
+            Self::GetIntegerStatus => "fmi3GetIntegerStatus",
+            Self::GetBooleanStatus => "fmi3GetBooleanStatus",
+            Self::GetStringStatus => "fmi3GetStringStatus",
+            Self::EnterEventMode => "fmi3EnterEventMode",
+            Self::NewDiscreteStates => "fmi3UpdateDiscreteStates",
+            Self::EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+            Self::CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+            Self::SetTime => "fmi3SetTime",
+            Self::SetContinuousStates => "fmi3SetContinuousStates",
+            Self::GetEventIndicators => "fmi3GetEventIndicators",
+            Self::GetContinuousStates => "fmi3GetContinuousStates",
+            Self::GetDerivatives => "fmi3GetContinuousStateDerivatives",
+            Self::GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
         }
     }
 

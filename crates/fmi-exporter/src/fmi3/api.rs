@@ -6,7 +6,7 @@
 //! the same argument and range checks, state machine, FMU states
 //! (snapshot format and checks), directional derivatives, `catch_unwind`
 //! and call trace, with the messages in FMI 3.0's terms
-//! ([`super::messages`]). What FMI 3.0 adds is checked here: array sizes
+//! ([`crate::standard`]). What FMI 3.0 adds is checked here: array sizes
 //! (`nValues`, `nSeed`: these FMUs have scalars only), the output pointers
 //! of `fmi3DoStep` and `fmi3UpdateDiscreteStates`, the independent
 //! variable `time`.
