@@ -29,8 +29,12 @@ use std::ptr;
 
 use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
 
+mod fmu_state;
 mod model_exchange;
+mod values;
+pub use fmu_state::*;
 pub use model_exchange::*;
+pub use values::*;
 
 /// The instance pointer a host passed: by the standard, NULL or what
 /// `fmi2Instantiate` returned. Making one is the single unsafe step of a
@@ -64,8 +68,30 @@ impl Component {
     }
 }
 
+/// The boundary of an export, in the spirit of rustls-ffi's
+/// `ffi_panic_boundary!`: the host's instance pointer made a [`Component`]
+/// (the one unsafe step of a call's instance handling: the host passes NULL
+/// or what an instantiation returned), then [`call`] (or, with the
+/// arguments as text for the call trace, [`call_with`]): the state machine,
+/// the body under `catch_unwind`, the trace. What is left in an export is
+/// its logic.
+macro_rules! boundary {
+    ($c:expr, $function:expr, $body:expr $(,)?) => {{
+        // SAFETY: the host passes NULL or an instance its instantiation returned.
+        let c = unsafe { $crate::fmi2::api::Component::new($c) };
+        $crate::fmi2::api::call(c, $function, $body)
+    }};
+    ($c:expr, $function:expr, $arguments:expr, $body:expr $(,)?) => {{
+        // SAFETY: the host passes NULL or an instance its instantiation returned.
+        let c = unsafe { $crate::fmi2::api::Component::new($c) };
+        $crate::fmi2::api::call_with(c, $function, $arguments, $body)
+    }};
+}
+pub(crate) use boundary;
+
 /// Runs `body` for the instance `c` once the state machine allows
 /// `function`, turning a panic into `fmi2Fatal`.
+#[inline(always)]
 pub(crate) fn call(c: Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
     call_with(c, function, |_| String::new(), body)
 }
@@ -75,6 +101,12 @@ pub(crate) fn call(c: Component, function: Function, body: impl FnOnce(&mut Inst
 /// a getter returned if it succeeded) and the status it returned.
 /// `arguments` may only read through pointers that the standard makes valid
 /// for the call.
+///
+/// Always inlined: each use is its own instance (one per body), and since
+/// a work function such as `do_step` is run by both standards' exports,
+/// the compiler would otherwise keep one shared out-of-line copy and pay
+/// a call on every step (callgrind: 87 instructions a Gauss-Seidel step).
+#[inline(always)]
 pub(crate) fn call_with(
     c: Component,
     function: Function,
@@ -144,10 +176,6 @@ pub(crate) unsafe fn listed<T: Copy>(data: *const T, n: usize, show: impl Fn(T) 
         text.push(format!("... ({} more)", n - SHOWN));
     }
     format!("[{}]", text.join(", "))
-}
-
-pub(crate) fn real_text(value: f64) -> String {
-    format_number(value)
 }
 
 /// A token of the `index`-th registered model (its GUID, or its FMI 3.0
@@ -325,6 +353,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    // SAFETY: the host's contract, passed on.
+    unsafe { free_instance(c) }
+}
+
+/// The work of `fmi2FreeInstance`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2FreeInstance` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn free_instance(c: fmi2Component) {
     let raw = c;
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
@@ -349,6 +387,21 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { set_debug_logging(c, loggingOn, nCategories, categories) }
+}
+
+/// The work of `fmi2SetDebugLogging`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2SetDebugLogging` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn set_debug_logging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     let arguments = |_| {
         let show = |p: fmi2String| {
             // SAFETY: a non-NULL category is a NUL-terminated string (FMI 2.0).
@@ -358,9 +411,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
         let names = unsafe { listed(categories, nCategories, show) };
         format!("loggingOn = {loggingOn}, nCategories = {nCategories}, categories = {names}")
     };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(c, Function::SetDebugLogging, arguments, |instance| {
+    boundary!(c, Function::SetDebugLogging, arguments, |instance| {
         // SAFETY: the standard makes `categories` NULL or nCategories strings.
         let Some(categories) = (unsafe { array(categories, nCategories) }) else {
             return null_argument(instance, Function::SetDebugLogging, "categories");
@@ -390,6 +441,23 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { setup_experiment(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime) }
+}
+
+/// The work of `fmi2SetupExperiment`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2SetupExperiment` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn setup_experiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
     // The tolerance goes to the model (Model::setup_experiment); a defined
     // stop time is enforced by fmi2DoStep.
     let defined_tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
@@ -397,664 +465,97 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     let arguments = |_| {
         format!(
             "toleranceDefined = {toleranceDefined}, tolerance = {}, startTime = {}, stopTimeDefined = {stopTimeDefined}, stopTime = {}",
-            real_text(tolerance),
-            real_text(startTime),
-            real_text(stopTime)
+            format_number(tolerance),
+            format_number(startTime),
+            format_number(stopTime)
         )
     };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(c, Function::SetupExperiment, arguments, |instance| {
+    boundary!(c, Function::SetupExperiment, arguments, |instance| {
         instance.setup_experiment(defined_tolerance, startTime, stop_time)
     })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::EnterInitializationMode, Instance::enter_initialization_mode)
+    // SAFETY: the host's contract, passed on.
+    unsafe { enter_initialization_mode(c) }
+}
+
+/// The work of `fmi2EnterInitializationMode`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2EnterInitializationMode` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn enter_initialization_mode(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::EnterInitializationMode, Instance::enter_initialization_mode)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::ExitInitializationMode, Instance::exit_initialization_mode)
+    // SAFETY: the host's contract, passed on.
+    unsafe { exit_initialization_mode(c) }
+}
+
+/// The work of `fmi2ExitInitializationMode`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2ExitInitializationMode` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn exit_initialization_mode(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::ExitInitializationMode, Instance::exit_initialization_mode)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::Terminate, Instance::terminate)
+    // SAFETY: the host's contract, passed on.
+    unsafe { terminate(c) }
+}
+
+/// The work of `fmi2Terminate`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2Terminate` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn terminate(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::Terminate, Instance::terminate)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::Reset, Instance::reset)
+    // SAFETY: the host's contract, passed on.
+    unsafe { reset(c) }
 }
 
-// ---------------------------------------------------------------------------
-// Getting and setting values
-
-/// Shared body of the getters: the common case ([`Instance::read_ready`])
-/// at the cost of its checks alone, anything else (a refusal, outputs to
-/// compute, tracing) through [`get_in_full`].
+/// The work of `fmi2Reset`, which FMI 3.0's function of the same meaning runs too.
 ///
 /// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
+/// The host's contract for `fmi2Reset` (FMI 2.0).
 #[inline(always)]
-unsafe fn get<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T::C,
-) -> fmi2Status {
-    // SAFETY: the caller's contract, passed on.
-    if unsafe { get_ready::<T>(c, function, vr, nvr, value) } {
-        return fmi2OK;
-    }
-    // SAFETY: the caller's contract, passed on.
-    unsafe { get_in_full::<T>(c, function, vr, nvr, value) }
-}
-
-/// The getters' common case ([`Instance::read_ready`]): true if it read
-/// the values, false if it did nothing and the full path must decide.
-///
-/// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
-#[inline(always)]
-unsafe fn get_ready<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T::C,
-) -> bool {
-    let Some(instance) = c.instance() else { return false };
-    if vr.is_null() || value.is_null() {
-        return false;
-    }
-    // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
-    let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
-    instance.read_ready::<T>(function, vrs, out)
-}
-
-/// `fmi2GetReal`'s common case, for `fmi3GetFloat64` to try first: true if
-/// it read the values (all checks passed), false if it did nothing.
-///
-/// # Safety
-/// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
-#[inline(always)]
-pub(crate) unsafe fn real_read_ready(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> bool {
-    // SAFETY: the caller's contract.
-    unsafe { get_ready::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
-}
-
-/// The getters in full: checks both arrays, then reads.
-///
-/// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
-#[inline(never)]
-unsafe fn get_in_full<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T::C,
-) -> fmi2Status {
-    let arguments = move |status| {
-        // SAFETY: the caller's contract on `vr`.
-        let vrs = unsafe { listed(vr, nvr, |v| v.to_string()) };
-        if status == fmi2OK {
-            // SAFETY: the caller's contract on `value`, which the getter filled.
-            let values = unsafe { listed(value, nvr, T::text) };
-            format!("vr = {vrs}, nvr = {nvr}) returned (value = {values}")
-        } else {
-            format!("vr = {vrs}, nvr = {nvr}")
-        }
-    };
-    call_with(c, function, arguments, |instance| {
-        // SAFETY: the caller's contract on `vr`.
-        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
-        // SAFETY: the caller's contract on `value`.
-        let Some(out) = (unsafe { array_mut(value, nvr) }) else { return null_argument(instance, function, "value") };
-        instance.get::<T>(function, vrs, out)
-    })
-}
-
-/// Shared body of the setters: the common case ([`Instance::write_ready`])
-/// at the cost of its checks alone, anything else (a refusal, a parameter,
-/// tracing) through [`set_in_full`].
-///
-/// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
-#[inline(always)]
-unsafe fn set<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T::C,
-) -> fmi2Status {
-    // SAFETY: the caller's contract, passed on.
-    if unsafe { set_ready::<T>(c, function, vr, nvr, value) } {
-        return fmi2OK;
-    }
-    // SAFETY: the caller's contract, passed on.
-    unsafe { set_in_full::<T>(c, function, vr, nvr, value) }
-}
-
-/// The setters' common case ([`Instance::write_ready`]): true if it stored
-/// the values, false if it changed nothing and the full path must decide.
-///
-/// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
-#[inline(always)]
-unsafe fn set_ready<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T::C,
-) -> bool {
-    let Some(instance) = c.instance() else { return false };
-    if vr.is_null() || value.is_null() {
-        return false;
-    }
-    // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
-    let (vrs, values) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
-    instance.write_ready::<T>(function, vrs, values)
-}
-
-/// `fmi2SetReal`'s common case, for `fmi3SetFloat64` to try first: true if
-/// it stored the values (all checks passed), false if it changed nothing.
-///
-/// # Safety
-/// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
-#[inline(always)]
-pub(crate) unsafe fn real_write_ready(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> bool {
-    // SAFETY: the caller's contract.
-    unsafe { set_ready::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
-}
-
-/// The setters in full: checks both arrays, then writes.
-///
-/// # Safety
-/// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
-#[inline(never)]
-unsafe fn set_in_full<T: HostValue>(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T::C,
-) -> fmi2Status {
-    let arguments = move |_| {
-        // SAFETY: the caller's contract on `vr` and `value`.
-        let (vrs, values) = unsafe { (listed(vr, nvr, |v| v.to_string()), listed(value, nvr, T::text)) };
-        format!("vr = {vrs}, nvr = {nvr}, value = {values}")
-    };
-    call_with(c, function, arguments, |instance| {
-        // SAFETY: the caller's contract on `vr`.
-        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
-        // SAFETY: the caller's contract on `value`.
-        let Some(values) = (unsafe { array(value, nvr) }) else { return null_argument(instance, function, "value") };
-        instance.set::<T>(function, vrs, values)
-    })
-}
-
-#[unsafe(no_mangle)]
-#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    #[cfg(feature = "unchecked-floor")]
-    // SAFETY: the benchmark's host only (see the module).
-    return unsafe { super::instance::unchecked_floor::get_real(c, vr, nvr, value) };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { get::<RealValue>(c, Function::GetReal, vr, nvr, value) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { get::<IntegerValue>(c, Function::GetInteger, vr, nvr, value) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { get::<BooleanValue>(c, Function::GetBoolean, vr, nvr, value) }
-}
-
-/// Shared body of `fmi2GetString` and `fmi2SetString`. The models declare
-/// no String variable, so every value reference is refused; the pointer
-/// checks are the same as for the other types.
-///
-/// # Safety
-/// `vr` must be NULL or hold `nvr` elements (FMI 2.0).
-unsafe fn no_string_variables(
-    c: Component,
-    function: Function,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value_is_null: bool,
-) -> fmi2Status {
-    call(c, function, |instance| {
-        // SAFETY: the caller's contract on `vr`.
-        let Some(vrs) = (unsafe { array(vr, nvr) }) else { return null_argument(instance, function, "vr") };
-        if nvr > 0 && value_is_null {
-            return null_argument(instance, function, "value");
-        }
-        match vrs.first() {
-            None => fmi2OK,
-            Some(vr) => instance.error(
-                function,
-                &format!("value reference {vr} is not a String variable ({} has none)", instance.spec.name),
-            ),
-        }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` NULL or nvr elements long.
-    unsafe { no_string_variables(c, Function::GetString, vr, nvr, value.is_null()) }
-}
-
-#[unsafe(no_mangle)]
-#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    #[cfg(feature = "unchecked-floor")]
-    // SAFETY: the benchmark's host only (see the module).
-    return unsafe { super::instance::unchecked_floor::set_real(c, vr, nvr, value) };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { set::<RealValue>(c, Function::SetReal, vr, nvr, value) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { set::<IntegerValue>(c, Function::SetInteger, vr, nvr, value) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
-    unsafe { set::<BooleanValue>(c, Function::SetBoolean, vr, nvr, value) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `vr` NULL or nvr elements long.
-    unsafe { no_string_variables(c, Function::SetString, vr, nvr, value.is_null()) }
-}
-
-// ---------------------------------------------------------------------------
-// Capabilities declared false in modelDescription.xml: refused with a reason.
-
-fn not_provided(c: Component, function: Function, capability: &str) -> fmi2Status {
-    call(c, function, |instance| {
-        instance.error(function, &format!("not provided ({capability} in modelDescription.xml)"))
-    })
-}
-
-// ---------------------------------------------------------------------------
-// FMU state: a snapshot is kept in its serialized form (see `snapshot`) by
-// the instance that made it (`Instance::keep_fmu_state`). A handle the host
-// passes in is looked up among that instance's states before anything is
-// read through it, so a foreign pointer, a freed state or another
-// instance's state is refused; states the host has not freed are freed
-// with the instance.
-
-/// `Some(fmi2Error)`, logged, if the model declares no FMU states
-/// (`Capabilities::fmu_state`): the six FMU state functions are then not
-/// provided.
-fn without_fmu_states(instance: &Instance, function: Function) -> Option<fmi2Status> {
-    (!instance.spec.capabilities.fmu_state).then(|| {
-        let flag = instance.standard().fmu_state_flag();
-        instance.error(function, &format!("not provided ({flag}=\"false\" in modelDescription.xml)"))
-    })
-}
-
-const NOT_OURS: &str = "is NULL or not an FMU state of this instance (a state belongs to the instance that made it; serialize it to move it to another)";
-
-/// Stores `bytes` in `*FMUstate`: into the state already there if the host
-/// passes one back (as the standard allows), else into a new one.
-///
-/// # Safety
-/// `FMUstate` must be valid for reads and writes.
-unsafe fn store_fmu_state(
-    instance: &mut Instance,
-    function: Function,
-    FMUstate: *mut fmi2FMUstate,
-    bytes: Vec<u8>,
-) -> fmi2Status {
-    // SAFETY: the caller's contract on `FMUstate`.
-    match instance.keep_fmu_state(unsafe { *FMUstate }, bytes) {
-        Some(handle) => {
-            // SAFETY: as above.
-            unsafe { *FMUstate = handle };
-            fmi2OK
-        }
-        None => instance.error(function, "*FMUstate is neither NULL nor an FMU state of this instance"),
-    }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let function = Function::GetFMUstate;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        if FMUstate.is_null() {
-            return null_argument(instance, function, "FMUstate");
-        }
-        let bytes = instance.save();
-        // SAFETY: non-NULL, and the standard makes it a writable fmi2FMUstate.
-        unsafe { store_fmu_state(instance, function, FMUstate, bytes) }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    let function = Function::SetFMUstate;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // The handle is looked up among the instance's own states, never read.
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        match instance.fmu_state(FMUstate) {
-            Some(state) => {
-                let bytes = state.bytes.clone();
-                instance.restore(function, &bytes)
-            }
-            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
-        }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let function = Function::FreeFMUstate;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        if FMUstate.is_null() {
-            return null_argument(instance, function, "FMUstate");
-        }
-        // SAFETY: non-NULL, and the standard makes it a readable and
-        // writable fmi2FMUstate.
-        let state = unsafe { &mut *FMUstate };
-        if state.is_null() {
-            return fmi2OK; // nothing to free
-        }
-        if instance.free_fmu_state(*state) {
-            *state = ptr::null_mut();
-            fmi2OK
-        } else {
-            instance.error(function, &format!("*FMUstate {NOT_OURS}"))
-        }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    let function = Function::SerializedFMUstateSize;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        if size.is_null() {
-            return null_argument(instance, function, "size");
-        }
-        match instance.fmu_state(FMUstate) {
-            Some(state) => {
-                // SAFETY: non-NULL, and the standard makes it a writable size_t.
-                unsafe { size.write(state.bytes.len()) };
-                fmi2OK
-            }
-            None => instance.error(function, &format!("FMUstate {NOT_OURS}")),
-        }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    serializedState: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    let function = Function::SerializeFMUstate;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        let Some(state) = instance.fmu_state(FMUstate) else {
-            return instance.error(function, &format!("FMUstate {NOT_OURS}"));
-        };
-        let needed = state.bytes.len();
-        if size < needed {
-            return instance.error(
-                function,
-                &format!(
-                    "size {size} is too small: the FMU state needs {needed} bytes ({})",
-                    instance.function_name(Function::SerializedFMUstateSize)
-                ),
-            );
-        }
-        // SAFETY: the standard makes `serializedState` NULL or `size`
-        // (>= needed) writable bytes.
-        let Some(buffer) = (unsafe { array_mut(serializedState as *mut u8, needed) }) else {
-            return null_argument(instance, function, "serializedState");
-        };
-        buffer.copy_from_slice(&state.bytes);
-        fmi2OK
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: fmi2Component,
-    serializedState: *const fmi2Byte,
-    size: usize,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
-    let function = Function::DeSerializeFMUstate;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, function, |instance| {
-        if let Some(refused) = without_fmu_states(instance, function) {
-            return refused;
-        }
-        if FMUstate.is_null() {
-            return null_argument(instance, function, "FMUstate");
-        }
-        // SAFETY: the standard makes `serializedState` NULL or `size` bytes.
-        let Some(bytes) = (unsafe { array(serializedState as *const u8, size) }) else {
-            return null_argument(instance, function, "serializedState");
-        };
-        // Bytes of another model, another interface version, truncated or
-        // corrupted are refused here, before anything is stored.
-        if let Err(message) = instance.check_snapshot(bytes) {
-            return instance.error(function, &message);
-        }
-        // SAFETY: non-NULL, and the standard makes it a writable fmi2FMUstate.
-        unsafe { store_fmu_state(instance, function, FMUstate, bytes.to_vec()) }
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: fmi2Component,
-    vUnknown_ref: *const fmi2ValueReference,
-    nUnknown: usize,
-    vKnown_ref: *const fmi2ValueReference,
-    nKnown: usize,
-    dvKnown: *const fmi2Real,
-    dvUnknown: *mut fmi2Real,
-) -> fmi2Status {
-    let function = Function::GetDirectionalDerivative;
-    let arguments = |status| {
-        // SAFETY: the standard makes each array NULL or of its stated length.
-        let (unknowns, knowns, seeds) = unsafe {
-            (
-                listed(vUnknown_ref, nUnknown, |v| v.to_string()),
-                listed(vKnown_ref, nKnown, |v| v.to_string()),
-                listed(dvKnown, nKnown, real_text),
-            )
-        };
-        // SAFETY: as above; on fmi2OK the output array was written.
-        let derivatives = if status == fmi2OK { unsafe { listed(dvUnknown, nUnknown, real_text) } } else { "-".into() };
-        format!(
-            "vUnknown_ref = {unknowns}, nUnknown = {nUnknown}, vKnown_ref = {knowns}, nKnown = {nKnown}, \
-             dvKnown = {seeds} -> dvUnknown = {derivatives}"
-        )
-    };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(c, function, arguments, |instance| {
-        if !instance.spec.capabilities.directional_derivative {
-            let flag = instance.standard().directional_derivatives_flag();
-            return instance.error(function, &format!("not provided ({flag}=\"false\" in modelDescription.xml)"));
-        }
-        // SAFETY: the standard makes each array NULL or of its stated length.
-        let (unknowns, knowns, seeds, out) = unsafe {
-            (
-                array(vUnknown_ref, nUnknown),
-                array(vKnown_ref, nKnown),
-                array(dvKnown, nKnown),
-                array_mut(dvUnknown, nUnknown),
-            )
-        };
-        let Some(unknowns) = unknowns else { return null_argument(instance, function, "vUnknown_ref") };
-        let Some(knowns) = knowns else { return null_argument(instance, function, "vKnown_ref") };
-        let Some(seeds) = seeds else { return null_argument(instance, function, "dvKnown") };
-        let Some(out) = out else { return null_argument(instance, function, "dvUnknown") };
-        instance.directional_derivative(function, unknowns, knowns, seeds, out)
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    let _ = (vr, nvr, order, value);
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    not_provided(c, Function::SetRealInputDerivatives, "canInterpolateInputs=\"false\"")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    let _ = (vr, nvr, order, value);
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    not_provided(c, Function::GetRealOutputDerivatives, "maxOutputDerivativeOrder=\"0\"")
+pub(crate) unsafe fn reset(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::Reset, Instance::reset)
 }
 
 // ---------------------------------------------------------------------------
 // Stepping and status
 
 #[unsafe(no_mangle)]
-#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
 pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { do_step(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint) }
+}
+
+/// The work of `fmi2DoStep`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2DoStep` (FMI 2.0).
+#[inline(always)]
+#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
+pub(crate) unsafe fn do_step(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
@@ -1067,13 +568,11 @@ pub unsafe extern "C" fn fmi2DoStep(
     let arguments = move |_| {
         format!(
             "currentCommunicationPoint = {}, communicationStepSize = {}, noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}",
-            real_text(currentCommunicationPoint),
-            real_text(communicationStepSize)
+            format_number(currentCommunicationPoint),
+            format_number(communicationStepSize)
         )
     };
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(c, Function::DoStep, arguments, |instance| {
+    boundary!(c, Function::DoStep, arguments, |instance| {
         instance.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }
@@ -1082,9 +581,8 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// state machine refuses the call in every state this FMU can be in.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::CancelStep, |instance| instance.error(Function::CancelStep, "no asynchronous step to cancel"))
+    boundary!(c, Function::CancelStep, |instance| instance
+        .error(Function::CancelStep, "no asynchronous step to cancel"))
 }
 
 /// Shared body of the status queries: checks the output pointer and answers

@@ -233,7 +233,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2FreeInstance(instance) }
+    unsafe { fmi2::free_instance(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -244,7 +244,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     // SAFETY: the host's contract; the arrays are the same C types.
-    unsafe { fmi2::fmi2SetDebugLogging(instance, boolean(loggingOn), nCategories, categories) }
+    unsafe { fmi2::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
 }
 
 fn boolean(value: bool) -> fmi2Boolean {
@@ -267,7 +267,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     // the second is only reached if the first accepted the times.
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::fmi2SetupExperiment(
+        fmi2::setup_experiment(
             instance,
             boolean(toleranceDefined),
             tolerance,
@@ -280,25 +280,25 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
         return status;
     }
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2EnterInitializationMode(instance) }
+    unsafe { fmi2::enter_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2ExitInitializationMode(instance) }
+    unsafe { fmi2::exit_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2Terminate(instance) }
+    unsafe { fmi2::terminate(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2Reset(instance) }
+    unsafe { fmi2::reset(instance) }
 }
 
 // ---------------------------------------------------------------------------
@@ -361,7 +361,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
             let others: Vec<fmi3ValueReference> = vrs.iter().copied().filter(|&v| v != time).collect();
             let mut read = vec![0.0; others.len()];
             // SAFETY: both arrays are ours and `others.len()` long.
-            let status = unsafe { fmi2::fmi2GetReal(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
+            let status = unsafe { fmi2::get_real(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
             if status == fmi3OK {
                 let mut read = read.into_iter();
                 for (slot, &v) in out.iter_mut().zip(vrs) {
@@ -372,7 +372,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         }
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::fmi2GetReal(instance, valueReferences, nValueReferences, values) }
+    unsafe { fmi2::real_read_in_full(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -406,7 +406,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
         return unsafe { refuse(instance, NAME, reason) };
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::fmi2SetReal(instance, valueReferences, nValueReferences, values) }
+    unsafe { fmi2::real_write_in_full(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -422,7 +422,7 @@ pub unsafe extern "C" fn fmi3GetInt32(
         return fmi3Error;
     }
     // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::fmi2GetInteger(instance, valueReferences, nValueReferences, values) }
+    unsafe { fmi2::get_integer(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -438,7 +438,7 @@ pub unsafe extern "C" fn fmi3SetInt32(
         return fmi3Error;
     }
     // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::fmi2SetInteger(instance, valueReferences, nValueReferences, values) }
+    unsafe { fmi2::set_integer(instance, valueReferences, nValueReferences, values) }
 }
 
 /// fmi3Boolean is a one-byte C bool, fmi2Boolean an int: the values go
@@ -459,7 +459,7 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     // A NULL `values` stays NULL, for fmi2GetBoolean to refuse.
     let target = if values.is_null() && nValues > 0 { ptr::null_mut() } else { read.as_mut_ptr() };
     // SAFETY: the host's contract on `valueReferences`; `target` is ours.
-    let status = unsafe { fmi2::fmi2GetBoolean(instance, valueReferences, nValueReferences, target) };
+    let status = unsafe { fmi2::get_boolean(instance, valueReferences, nValueReferences, target) };
     if status == fmi3OK
         // SAFETY: the host's contract on `values`.
         && let Some(out) = unsafe { array_mut(values, nValues) }
@@ -489,7 +489,7 @@ pub unsafe extern "C" fn fmi3SetBoolean(
         unsafe { array(values as *const u8, nValues) }.map(|bytes| bytes.iter().map(|&b| boolean(b != 0)).collect());
     let source = copied.as_ref().map_or(ptr::null(), |v| v.as_ptr());
     // SAFETY: the host's contract on `valueReferences`; `source` is ours or NULL.
-    unsafe { fmi2::fmi2SetBoolean(instance, valueReferences, nValueReferences, source) }
+    unsafe { fmi2::set_boolean(instance, valueReferences, nValueReferences, source) }
 }
 
 // Functions of features these FMUs do not provide, each refused with its
@@ -503,19 +503,19 @@ pub unsafe extern "C" fn fmi3SetBoolean(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2GetFMUstate(instance, FMUState) }
+    unsafe { fmi2::get_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2SetFMUstate(instance, FMUState) }
+    unsafe { fmi2::set_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2FreeFMUstate(instance, FMUState) }
+    unsafe { fmi2::free_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
@@ -525,7 +525,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2SerializedFMUstateSize(instance, FMUState, size) }
+    unsafe { fmi2::serialized_fmu_state_size(instance, FMUState, size) }
 }
 
 #[unsafe(no_mangle)]
@@ -536,7 +536,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::fmi2SerializeFMUstate(instance, FMUState, serializedState as *mut c_char, size) }
+    unsafe { fmi2::serialize_fmu_state(instance, FMUState, serializedState as *mut c_char, size) }
 }
 
 #[unsafe(no_mangle)]
@@ -547,7 +547,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
     // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::fmi2DeSerializeFMUstate(instance, serializedState as *const c_char, size, FMUState) }
+    unsafe { fmi2::deserialize_fmu_state(instance, serializedState as *const c_char, size, FMUState) }
 }
 
 #[unsafe(no_mangle)]
@@ -571,7 +571,7 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
         return unsafe { refuse(instance, NAME, &reason) };
     }
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2GetDirectionalDerivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
+    unsafe { fmi2::get_directional_derivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
 }
 
 // ---------------------------------------------------------------------------
@@ -625,7 +625,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     }
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::fmi2DoStep(
+        fmi2::do_step(
             instance,
             currentCommunicationPoint,
             communicationStepSize,
@@ -659,13 +659,13 @@ pub unsafe extern "C" fn fmi3DoStep(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2EnterEventMode(instance) }
+    unsafe { fmi2::enter_event_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::fmi2EnterContinuousTimeMode(instance) }
+    unsafe { fmi2::enter_continuous_time_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -700,7 +700,7 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
         nextEventTime: 0.0,
     };
     // SAFETY: the host's contract; `info` is ours.
-    let status = unsafe { crate::fmi2::api::fmi2NewDiscreteStates(instance, &mut info) };
+    let status = unsafe { crate::fmi2::api::new_discrete_states(instance, &mut info) };
     if status == fmi3OK {
         // SAFETY: each pointer checked non-NULL above; the host's contract.
         unsafe {
@@ -729,7 +729,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
         if terminateSimulation.is_null() { ptr::null_mut() } else { &mut terminate as *mut fmi2Boolean };
     // SAFETY: the host's contract; the output pointers are ours or NULL.
     let status = unsafe {
-        crate::fmi2::api::fmi2CompletedIntegratorStep(
+        crate::fmi2::api::completed_integrator_step(
             instance,
             boolean(noSetFMUStatePriorToCurrentPoint),
             enter_ptr,
@@ -749,7 +749,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2SetTime(instance, time) }
+    unsafe { crate::fmi2::api::set_time(instance, time) }
 }
 
 #[unsafe(no_mangle)]
@@ -759,7 +759,7 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2SetContinuousStates(instance, continuousStates, nContinuousStates) }
+    unsafe { crate::fmi2::api::set_continuous_states(instance, continuousStates, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -769,7 +769,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2GetDerivatives(instance, derivatives, nContinuousStates) }
+    unsafe { crate::fmi2::api::get_derivatives(instance, derivatives, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -779,7 +779,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
     nEventIndicators: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2GetEventIndicators(instance, eventIndicators, nEventIndicators) }
+    unsafe { crate::fmi2::api::get_event_indicators(instance, eventIndicators, nEventIndicators) }
 }
 
 #[unsafe(no_mangle)]
@@ -789,7 +789,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2GetContinuousStates(instance, continuousStates, nContinuousStates) }
+    unsafe { crate::fmi2::api::get_continuous_states(instance, continuousStates, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -799,7 +799,7 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::fmi2GetNominalsOfContinuousStates(instance, nominals, nContinuousStates) }
+    unsafe { crate::fmi2::api::get_nominals_of_continuous_states(instance, nominals, nContinuousStates) }
 }
 
 /// The answer of the two counts, which FMI 3.0 allows in every state but

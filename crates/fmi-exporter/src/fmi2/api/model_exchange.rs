@@ -40,7 +40,7 @@ unsafe fn get_state_sized(
     let c = unsafe { Component::new(c) };
     let arguments = |status| {
         // SAFETY: after fmi2OK, `data` holds `n` values written by the call.
-        let shown = if status == fmi2OK { unsafe { listed(data, n, real_text) } } else { "-".into() };
+        let shown = if status == fmi2OK { unsafe { listed(data, n, format_number) } } else { "-".into() };
         format!("{name} -> {shown}, n = {n}")
     };
     call_with(c, function, arguments, |instance| {
@@ -54,13 +54,31 @@ unsafe fn get_state_sized(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::EnterEventMode, Instance::enter_event_mode)
+    // SAFETY: the host's contract, passed on.
+    unsafe { enter_event_mode(c) }
+}
+
+/// The work of `fmi2EnterEventMode`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2EnterEventMode` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn enter_event_mode(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::EnterEventMode, Instance::enter_event_mode)
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { new_discrete_states(c, eventInfo) }
+}
+
+/// The work of `fmi2NewDiscreteStates`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2NewDiscreteStates` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn new_discrete_states(c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status {
     let function = Function::NewDiscreteStates;
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
@@ -74,7 +92,7 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut
             "eventInfo -> newDiscreteStatesNeeded = {}, nextEventTimeDefined = {}, nextEventTime = {}",
             info.newDiscreteStatesNeeded,
             info.nextEventTimeDefined,
-            real_text(info.nextEventTime)
+            format_number(info.nextEventTime)
         )
     };
     call_with(c, function, arguments, |instance| {
@@ -98,14 +116,37 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call(c, Function::EnterContinuousTimeMode, Instance::enter_continuous_time_mode)
+    // SAFETY: the host's contract, passed on.
+    unsafe { enter_continuous_time_mode(c) }
+}
+
+/// The work of `fmi2EnterContinuousTimeMode`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2EnterContinuousTimeMode` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn enter_continuous_time_mode(c: fmi2Component) -> fmi2Status {
+    boundary!(c, Function::EnterContinuousTimeMode, Instance::enter_continuous_time_mode)
 }
 
 /// The models have no step events and never ask to end the simulation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { completed_integrator_step(c, noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation) }
+}
+
+/// The work of `fmi2CompletedIntegratorStep`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2CompletedIntegratorStep` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn completed_integrator_step(
     c: fmi2Component,
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
     enterEventMode: *mut fmi2Boolean,
@@ -133,18 +174,36 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(c, Function::SetTime, |_| format!("time = {}", real_text(time)), |instance| instance.set_time(time))
+    // SAFETY: the host's contract, passed on.
+    unsafe { set_time(c, time) }
+}
+
+/// The work of `fmi2SetTime`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2SetTime` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn set_time(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    boundary!(c, Function::SetTime, |_| format!("time = {}", format_number(time)), |instance| instance.set_time(time))
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { set_continuous_states(c, x, nx) }
+}
+
+/// The work of `fmi2SetContinuousStates`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2SetContinuousStates` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn set_continuous_states(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
     let function = Function::SetContinuousStates;
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `x` NULL or nx elements long.
-    let arguments = |_| format!("x = {}, nx = {nx}", unsafe { listed(x, nx, real_text) });
+    let arguments = |_| format!("x = {}, nx = {nx}", unsafe { listed(x, nx, format_number) });
     call_with(c, function, arguments, |instance| {
         if let Err(status) = instance.check_state_count(function, nx) {
             return status;
@@ -159,6 +218,16 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { get_continuous_states(c, x, nx) }
+}
+
+/// The work of `fmi2GetContinuousStates`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2GetContinuousStates` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn get_continuous_states(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     let function = Function::GetContinuousStates;
     // SAFETY: the standard makes `x` NULL or nx writable elements.
     unsafe { get_state_sized(c, function, x, nx, "x", |instance, out| instance.get_continuous_states(function, out)) }
@@ -166,6 +235,16 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2R
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { get_derivatives(c, derivatives, nx) }
+}
+
+/// The work of `fmi2GetDerivatives`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2GetDerivatives` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn get_derivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
     let function = Function::GetDerivatives;
     // SAFETY: the standard makes `derivatives` NULL or nx writable elements.
     unsafe {
@@ -177,6 +256,20 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut 
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { get_nominals_of_continuous_states(c, x_nominal, nx) }
+}
+
+/// The work of `fmi2GetNominalsOfContinuousStates`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2GetNominalsOfContinuousStates` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn get_nominals_of_continuous_states(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,
     nx: usize,
@@ -198,6 +291,16 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     eventIndicators: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
+    // SAFETY: the host's contract, passed on.
+    unsafe { get_event_indicators(c, eventIndicators, ni) }
+}
+
+/// The work of `fmi2GetEventIndicators`, which FMI 3.0's function of the same meaning runs too.
+///
+/// # Safety
+/// The host's contract for `fmi2GetEventIndicators` (FMI 2.0).
+#[inline(always)]
+pub(crate) unsafe fn get_event_indicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
     let function = Function::GetEventIndicators;
     let _ = eventIndicators;
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
