@@ -1,4 +1,5 @@
-//! FMI 2.0 co-simulation over the model declaration of the crate root:
+//! FMI 2.0 (co-simulation and Model Exchange) over the model declaration of
+//! the crate root:
 //! - `modelDescription.xml` ([`xml`]) and its GUID ([`guid`]), a hash of
 //!   what it is written from;
 //! - the exported C API ([`api`]) with the FMI 2.0 state machine
@@ -6,8 +7,8 @@
 //! - the standard's C types ([`types`]).
 //!
 //! FMI 3.0 ([`crate::fmi3`]) goes beside this module over the same
-//! [`ModelSpec`](crate::ModelSpec), and its functions run on this module's
-//! instance.
+//! [`ModelSpec`](crate::ModelSpec); its exports run the same work functions
+//! (`api::set_real`, ...) on the same instance, never an `fmi2*` export.
 
 pub mod access;
 pub mod api;
