@@ -4,7 +4,7 @@
 use crate::logging::{LogCategory, MAX_MODEL_LOG_CATEGORIES, ModelLogCategory};
 use crate::provenance::Provenance;
 use crate::units::Unit;
-use crate::variables::{Causality, Type, Variability, Variable};
+use crate::variables::{Causality, Dependencies, Type, Variability, Variable};
 use std::ops::{Index, IndexMut};
 
 /// A typed handle on a model's variable; implemented by the enums that
@@ -176,7 +176,7 @@ pub trait Model: Send {
     /// with the current inputs. Called before any output is read after a
     /// parameter, a step, or an input changed something; after an input
     /// only if some output is declared to depend on the inputs
-    /// ([`Dependencies::AllInputs`](crate::Dependencies::AllInputs)), or
+    /// ([`Dependencies::on_inputs`](crate::Dependencies::on_inputs)), or
     /// a state derivative is read.
     fn update_outputs(&mut self, _values: &mut Values, _time: f64) {}
 
@@ -403,6 +403,19 @@ impl ModelSpec {
                 return Err(format!("{}: {name} has two derivatives", self.name));
             }
         }
+        for output in self.variables {
+            let Dependencies::Knowns(names) = output.dependencies else { continue };
+            let is_state = |name: &str| self.variables.iter().any(|d| d.derivative_of == Some(name));
+            let known = |name: &&str| {
+                self.variable_named(name).is_some_and(|v| v.causality == Causality::Input || is_state(v.name))
+            };
+            if let Some(name) = names.iter().find(|name| !known(name)) {
+                return Err(format!(
+                    "{}: {} depends on {name}, which is no input or continuous state of this model",
+                    self.name, output.name
+                ));
+            }
+        }
         for (j, category) in self.log_categories.iter().enumerate() {
             let taken = LogCategory::from_name(category.name).is_some()
                 || self.log_categories[..j].iter().any(|c| c.name == category.name);
@@ -518,6 +531,48 @@ mod tests {
             TwoDerivatives::B.name()
         );
         assert!(spec(Good::VARIABLES).continuous_states().is_empty());
+    }
+
+    declare_variables! {
+        enum Feedthrough {
+            DerX = Variable::real("der(x)", "its derivative").derivative_of("x"),
+            X = Variable::real("x", "a state").state_output("x0"),
+            X0 = Variable::real("x0", "its initial value").parameter(0.5).fixed(),
+            U = Variable::real("u", "an input").input(0.0),
+            W = Variable::real("w", "an input y does not read").input(0.0),
+            Y = Variable::real("y", "x + u").output_of(&["u", "x"]),
+            Z = Variable::real("z", "on a parameter").output_of(&["x0"]),
+        }
+    }
+
+    #[test]
+    fn an_output_depends_on_the_inputs_and_states_it_names() {
+        let mut feedthrough = spec(Feedthrough::VARIABLES);
+        let error = feedthrough.check_declaration().unwrap_err();
+        let expected = format!("{} depends on x0, which is no input or continuous state", Feedthrough::Z.name());
+        assert!(error.contains(&expected), "{error}");
+        feedthrough.variables = &Feedthrough::VARIABLES[..Feedthrough::Z as usize];
+        feedthrough.check_declaration().unwrap();
+        // ModelStructure lists u and x (1-based indices in FMI 2.0, value
+        // references in FMI 3.0), not w.
+        let (x, u) = (Feedthrough::X as usize, Feedthrough::U as usize);
+        let y = Feedthrough::Y as usize;
+        let fmi2 = crate::fmi2::xml::model_description(&feedthrough);
+        let listed = format!("<Unknown index=\"{}\" dependencies=\"{} {}\"/>", y + 1, x + 1, u + 1);
+        assert!(fmi2.contains(&listed), "{fmi2}");
+        let fmi3 = crate::fmi3::xml::model_description(&feedthrough);
+        assert!(fmi3.contains(&format!("<Output valueReference=\"{y}\" dependencies=\"{x} {u}\"/>")), "{fmi3}");
+        assert_ne!(
+            crate::fmi2::xml::guid(&feedthrough),
+            crate::fmi2::xml::guid(&ModelSpec {
+                variables: &Feedthrough::VARIABLES[..y],
+                ..spec(Feedthrough::VARIABLES)
+            }),
+            "{} {} {}",
+            Feedthrough::DerX.name(),
+            Feedthrough::X0.name(),
+            Feedthrough::W.name()
+        );
     }
 
     #[test]

@@ -73,6 +73,17 @@ pub enum Dependencies {
     NoInputs,
     /// The output is computed from the current values of all inputs.
     AllInputs,
+    /// The output is computed from these knowns, by name: inputs (a direct
+    /// feedthrough from each) and continuous states (see
+    /// [`Variable::output_of`]).
+    Knowns(&'static [&'static str]),
+}
+
+impl Dependencies {
+    /// Whether setting an input can change the output at once.
+    pub fn on_inputs(self) -> bool {
+        !matches!(self, Dependencies::NoInputs)
+    }
 }
 
 /// A bound of a variable's valid range.
@@ -206,6 +217,19 @@ impl Variable {
             initial: Some(Initial::Calculated),
             start: None,
             dependencies: Dependencies::AllInputs,
+            ..self
+        }
+    }
+
+    /// An output computed from the current values of the `knowns` it names:
+    /// some inputs (not necessarily all) and continuous states.
+    /// `ModelSpec::check_declaration` refuses a name that is neither.
+    pub const fn output_of(self, knowns: &'static [&'static str]) -> Self {
+        Self {
+            causality: Causality::Output,
+            initial: Some(Initial::Calculated),
+            start: None,
+            dependencies: Dependencies::Knowns(knowns),
             ..self
         }
     }

@@ -9,7 +9,6 @@
 //! and its error at the default sub-step is far below what the tests demand
 //! (see `BENCHMARKS.md` and the order-of-convergence test).
 
-use super::plant::State;
 use crate::numbers::Compact;
 
 /// Why a step could not be taken. The caller's state is left untouched.
@@ -88,12 +87,17 @@ impl Rk4 {
         if ratio <= 1.0 { 1 } else { ratio.ceil() as u64 }
     }
 
-    /// Advances `x` by `h` under the autonomous right-hand side `f`.
-    /// On error `x` is unchanged. Takes bounded time: at most
+    /// Advances `x` by `h` under the autonomous right-hand side `f` (the
+    /// plant's four states, or the drive's two). On error `x` is unchanged. Takes bounded time: at most
     /// [`MAX_SUBSTEPS`] sub-steps, and it stops at the first sub-step whose
     /// result is not finite (a non-finite state never becomes finite again).
     #[inline]
-    pub fn step(&self, x: &mut State, h: f64, f: impl Fn(&State) -> State) -> Result<(), StepError> {
+    pub fn step<const N: usize>(
+        &self,
+        x: &mut [f64; N],
+        h: f64,
+        f: impl Fn(&[f64; N]) -> [f64; N],
+    ) -> Result<(), StepError> {
         // Positive and finite (NaN fails both comparisons).
         if !(h > 0.0 && h <= f64::MAX) {
             return Err(StepError::InvalidStepSize(h));
@@ -117,8 +121,8 @@ impl Rk4 {
 }
 
 #[inline]
-fn rk4_substep(y: &State, dt: f64, f: &impl Fn(&State) -> State) -> State {
-    let along = |k: &State, c: f64| -> State { std::array::from_fn(|i| y[i] + c * k[i]) };
+fn rk4_substep<const N: usize>(y: &[f64; N], dt: f64, f: &impl Fn(&[f64; N]) -> [f64; N]) -> [f64; N] {
+    let along = |k: &[f64; N], c: f64| -> [f64; N] { std::array::from_fn(|i| y[i] + c * k[i]) };
     let k1 = f(y);
     let k2 = f(&along(&k1, 0.5 * dt));
     let k3 = f(&along(&k2, 0.5 * dt));
@@ -129,7 +133,7 @@ fn rk4_substep(y: &State, dt: f64, f: &impl Fn(&State) -> State) -> State {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::FlexibleJointParams;
+    use crate::physics::{FlexibleJointParams, State};
 
     /// Integrates the free paper case from x0 over `duration` in steps of `h`.
     fn free_paper_case(h: f64, duration: f64, max_step: f64) -> State {

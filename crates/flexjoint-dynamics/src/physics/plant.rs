@@ -51,6 +51,11 @@ impl FlexibleJointParams {
     /// The joint stiffness k.
     pub const STIFFNESS: Parameter = Parameter::any("k", 50.0).above(0.0);
 
+    /// The motor's initial angle q2(t0) (the plant's and the drive's).
+    pub const INITIAL_MOTOR_ANGLE: Parameter = Parameter::any("q2_0", 0.0);
+    /// The motor's initial velocity q2'(t0).
+    pub const INITIAL_MOTOR_VELOCITY: Parameter = Parameter::any("dq2_0", 0.0);
+
     /// Table 1 of the paper: every parameter at its default.
     pub const PAPER: Self = Self {
         m: Self::M.default,

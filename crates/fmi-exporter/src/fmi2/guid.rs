@@ -133,10 +133,15 @@ impl Feed {
         self.bound(min);
         self.bound(max);
         self.option(nominal, Self::number);
-        self.text(match dependencies {
-            Dependencies::NoInputs => "no inputs",
-            Dependencies::AllInputs => "all inputs",
-        });
+        match dependencies {
+            Dependencies::NoInputs => self.text("no inputs"),
+            Dependencies::AllInputs => self.text("all inputs"),
+            Dependencies::Knowns(names) => {
+                self.text("knowns");
+                self.integer(names.len() as i64);
+                names.iter().for_each(|name| self.text(name));
+            }
+        }
         self.option(initial_value_from, Self::text);
         self.option(derivative_of, Self::text);
     }

@@ -17,7 +17,7 @@ use super::types::*;
 use crate::logging::{LogCategory, LogFilter};
 use crate::model::{Interface, Model, ModelSpec, Values};
 use crate::snapshot::{self, InstanceSnapshot};
-use crate::variables::{Causality, Dependencies, Initial, Type, Variability, Variable, format_number};
+use crate::variables::{Causality, Initial, Type, Variability, Variable, format_number};
 use std::ffi::{CString, c_char, c_void};
 
 mod model_exchange;
@@ -132,7 +132,7 @@ pub struct Instance {
     /// when asked for, not on every step).
     derivatives_stale: bool,
     /// Some output depends directly on the inputs (declared with
-    /// [`Dependencies::AllInputs`]), so setting an input makes the outputs
+    /// [`Dependencies::on_inputs`](crate::Dependencies::on_inputs)), so setting an input makes the outputs
     /// stale; otherwise only a parameter does. (A state derivative depends
     /// on the inputs too, through `derivatives_stale`.)
     inputs_feed_through: bool,
@@ -295,7 +295,7 @@ impl Instance {
             computed: ComputedValues::of(spec),
             outputs_stale: true,
             derivatives_stale: true,
-            inputs_feed_through: spec.variables.iter().any(|v| v.dependencies == Dependencies::AllInputs),
+            inputs_feed_through: spec.variables.iter().any(|v| v.dependencies.on_inputs()),
             non_finite: None,
             model: ModelSlot { model: fresh_model(spec, interface), inputs_set: false },
             outputs_current_after_step: false,

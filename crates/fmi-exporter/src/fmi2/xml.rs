@@ -140,6 +140,7 @@ fn render(spec: &ModelSpec, guid: &str, generated: Option<&GenerationTime>) -> S
                 }
                 Dependencies::NoInputs => String::new(),
                 Dependencies::AllInputs => join(&inputs),
+                Dependencies::Knowns(names) => join(&indices(spec, |v| names.contains(&v.name))),
             };
             let index = index.to_string();
             put(

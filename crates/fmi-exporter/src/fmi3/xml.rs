@@ -208,6 +208,7 @@ fn render(spec: &ModelSpec, token: &str, generated: Option<&GenerationTime>) -> 
             Dependencies::NoInputs if is_state(output) => output.value_reference.to_string(),
             Dependencies::NoInputs => String::new(),
             Dependencies::AllInputs => join(&inputs),
+            Dependencies::Knowns(names) => join(&value_references(spec, |v| names.contains(&v.name))),
         };
         let value_reference = output.value_reference.to_string();
         put(
