@@ -54,12 +54,13 @@ FMI_C_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 
 # The models the project builds (dist/<model>.fmu), and the outputs the tests
 # compare for each, in this order.
-MODELS = ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference")
+MODELS = ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference", "FlexibleJointDrive")
 OUTPUTS = {
     "FlexibleJoint": ("q1", "dq1", "q2", "dq2"),
     "SynergeticController": ("tau", "tau_cmd", "psi3", "psi2", "s1"),
     "SlidingModeController": ("tau", "tau_cmd", "sigma"),
     "Reference": ("xd", "dxd", "d2xd", "d3xd", "d4xd"),
+    "FlexibleJointDrive": ("q2", "dq2", "tau_spring"),
 }
 
 STATUS_NAMES = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]

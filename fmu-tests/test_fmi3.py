@@ -54,6 +54,7 @@ def test_fmpy_validates_each_fmi3_fmu(model):
 # the controllers see a link angle; the reference's default is a sine).
 MOVING = {"FlexibleJoint": {"q1_0": 0.3}, "SynergeticController": {"q1": 0.1}, "SlidingModeController": {"q1": 0.1}}
 MOVING["Reference"] = {}
+MOVING["FlexibleJointDrive"] = {"q2_0": 0.3}
 
 
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])

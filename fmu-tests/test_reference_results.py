@@ -35,7 +35,7 @@ COMPARISON = "org.fmi-exporter.reference-comparison"
 
 # A parameter per model whose 1 % change the references must notice.
 PERTURBED = {"FlexibleJoint": "k", "SynergeticController": "T1", "SlidingModeController": "Gamma",
-             "Reference": "omega"}
+             "Reference": "omega", "FlexibleJointDrive": "k"}
 
 
 @dataclass
@@ -214,11 +214,15 @@ def test_the_experiment_is_the_default_one_on_the_communication_grid(experiment)
 
 def test_the_stimuli_are_the_signals_of_the_regulation_case(experiment):
     """The plant gets the synergetic controller's torque, the controllers
-    the plant state of their loop: signals, not constants."""
+    the plant state of their loop, the drive that torque and the plant's
+    link motion: signals, not constants."""
     e = experiment
     if e.stimuli is None:
         return
-    if "tau" in e.stimuli.dtype.names:
+    if e.fmu.stem == "FlexibleJointDrive":
+        assert e.parameters == {"q2_0": 0.3, "dq2_0": 0.5}
+        assert np.ptp(e.stimuli["tau"]) > 1.0 and e.stimuli["q1"][0] == 0.3 and np.ptp(e.stimuli["dq1"]) > 0.1
+    elif "tau" in e.stimuli.dtype.names:
         assert e.parameters == {"q1_0": 0.3, "dq1_0": 0.5, "q2_0": 0.3, "dq2_0": 0.5}
         assert np.ptp(e.stimuli["tau"]) > 1.0
     else:

@@ -23,6 +23,7 @@ fmi_exporter::export_models!(
     models::synergetic_controller::SPEC,
     models::sliding_mode_controller::SPEC,
     models::reference::SPEC,
+    models::flexible_joint_drive::SPEC,
 );
 
 /// The models this library exports, for the packager and the tests.

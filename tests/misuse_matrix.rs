@@ -577,6 +577,7 @@ unsafe fn model_exchange_case(ctx: &mut Ctx, f: &str, case: &str) -> fmi2Status 
                     "n=0, NULL" => (ptr::null_mut(), 0),
                     "n=0" => (out.as_mut_ptr(), 0),
                     "n=1" => (out.as_mut_ptr(), 1),
+                    "n=2" => (out.as_mut_ptr(), 2),
                     "n=4" => (out.as_mut_ptr(), 4),
                     "n=5" => (out.as_mut_ptr(), 5),
                     other => panic!("no case {other:?}"),

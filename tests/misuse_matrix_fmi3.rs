@@ -436,7 +436,11 @@ fn parse_values(case: &str) -> Option<Vec<f64>> {
 }
 
 fn derivative_unknown(model: &str) -> &'static str {
-    if model == "FlexibleJoint" { "q1" } else { "u" }
+    match model {
+        "FlexibleJoint" => "q1",
+        "FlexibleJointDrive" => "tau_spring",
+        _ => "u",
+    }
 }
 
 fn derivative_known(model: &str) -> &'static str {
@@ -488,7 +492,7 @@ unsafe fn call_defaults(f: &str, c: fmi3Instance, time: f64, model: &str, untouc
     let mut qualifiers = [7 as fmi3IntervalQualifier; 1];
     let (b, b2, b3, b4, b5) = (&mut false, &mut false, &mut false, &mut false, &mut false);
     let out = bytes.as_mut_ptr();
-    let n_states = if model == "FlexibleJoint" { 4 } else { 0 };
+    let n_states = common::spec(model).continuous_states().len();
     // SAFETY: each argument is valid for the call (or NULL where the
     // function is refused whatever its arguments).
     let status = unsafe {

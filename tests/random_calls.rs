@@ -150,7 +150,7 @@ fn op() -> impl Strategy<Value = Op> {
     // Mostly the first instance, so that sequences get deep into its life.
     let slot = prop_oneof![6 => Just(0usize), 2 => Just(1usize), 1 => Just(2usize)];
     prop_oneof![
-        3 => (slot.clone(), 0..4usize, 0..16u8).prop_map(|(slot, model, variant)| Op::Instantiate { slot, model, variant }),
+        3 => (slot.clone(), 0..MODELS.len(), 0..16u8).prop_map(|(slot, model, variant)| Op::Instantiate { slot, model, variant }),
         1 => slot.clone().prop_map(|slot| Op::FreeInstance { slot }),
         1 => (slot.clone(), any::<bool>(), 0..6u8).prop_map(|(slot, on, category)| Op::SetDebugLogging { slot, on, category }),
         3 => (slot.clone(), 0..4u8).prop_map(|(slot, start)| Op::SetupExperiment { slot, start }),
@@ -172,7 +172,7 @@ fn op() -> impl Strategy<Value = Op> {
             .prop_map(|(slot, pick, damage, reuse)| Op::Deserialize { slot, pick, damage, reuse }),
         1 => (slot.clone(), 0..4u8).prop_map(|(slot, function)| Op::NotProvided { slot, function }),
         1 => (0..8u8).prop_map(|function| Op::NullInstance { function }),
-        20 => (slot.clone(), 0..4usize, 0..6u8).prop_map(|(slot, model, h)| Op::Advance { slot, model, h }),
+        20 => (slot.clone(), 0..MODELS.len(), 0..6u8).prop_map(|(slot, model, h)| Op::Advance { slot, model, h }),
     ]
 }
 
@@ -1302,7 +1302,7 @@ mod model_exchange {
         for model in MODELS {
             drop(Fmu::new_model_exchange(model));
         }
-        let strategy = (0..4usize, prop::collection::vec(me_op(), 1..200));
+        let strategy = (0..MODELS.len(), prop::collection::vec(me_op(), 1..200));
         TestRunner::new(config)
             .run(&strategy, |(model, ops)| {
                 run_me_sequence(model, &ops);

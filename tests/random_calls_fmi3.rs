@@ -106,7 +106,7 @@ enum Op {
 
 fn op() -> impl Strategy<Value = Op> {
     prop_oneof![
-        2 => (0..4usize, 0..10u8).prop_map(|(model, variant)| Op::Instantiate { model, variant }),
+        2 => (0..MODELS.len(), 0..10u8).prop_map(|(model, variant)| Op::Instantiate { model, variant }),
         1 => Just(Op::FreeInstance),
         1 => any::<bool>().prop_map(|on| Op::SetDebugLogging { on }),
         3 => (0..4u8).prop_map(|start| Op::EnterInitializationMode { start }),
@@ -122,7 +122,7 @@ fn op() -> impl Strategy<Value = Op> {
         1 => any::<u8>().prop_map(|pick| Op::FreeFMUState { pick }),
         2 => (any::<u8>(), 0..4u8).prop_map(|(pick, damage)| Op::RoundTrip { pick, damage }),
         1 => (0..8u8).prop_map(|function| Op::NotProvided { function }),
-        16 => (0..4usize, 0..6u8).prop_map(|(model, h)| Op::Advance { model, h }),
+        16 => (0..MODELS.len(), 0..6u8).prop_map(|(model, h)| Op::Advance { model, h }),
     ]
 }
 
@@ -946,7 +946,7 @@ mod model_exchange {
         for model in MODELS {
             drop(Fmu3::model_exchange(model));
         }
-        let strategy = (0..4usize, prop::collection::vec(me_op(), 1..200));
+        let strategy = (0..MODELS.len(), prop::collection::vec(me_op(), 1..200));
         TestRunner::new(config)
             .run(&strategy, |(model, ops)| {
                 run_me_sequence(model, &ops);

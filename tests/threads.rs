@@ -1,7 +1,7 @@
-//! Instances are independent in any threads: 8 instances of each of the four
-//! FMUs (32 in all), each instantiated, initialized with its own parameters,
+//! Instances are independent in any threads: 8 instances of each of the five
+//! FMUs (40 in all), each instantiated, initialized with its own parameters,
 //! stepped with its own inputs, saved and restored in its own thread, all
-//! threads released at once, give bit for bit the results of running the 32
+//! threads released at once, give bit for bit the results of running the 40
 //! one after another in one thread.
 
 mod common;
@@ -19,6 +19,7 @@ fn outputs(model: &str) -> &'static [&'static str] {
         "FlexibleJoint" => &["q1", "dq1", "q2", "dq2"],
         "SynergeticController" => &["tau", "tau_cmd", "psi3", "psi2", "s1"],
         "SlidingModeController" => &["tau", "tau_cmd", "sigma"],
+        "FlexibleJointDrive" => &["q2", "dq2", "tau_spring"],
         _ => &["xd", "dxd", "d2xd", "d3xd", "d4xd"],
     }
 }
@@ -34,6 +35,7 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
         "SynergeticController" | "SlidingModeController" => {
             vec![("Ts", if index.is_multiple_of(2) { 0.0 } else { 0.005 }), ("tau_max", 5.0 + k)]
         }
+        "FlexibleJointDrive" => vec![("q2_0", 0.1 * k), ("k", 40.0 + k), ("d", 0.1 * k)],
         _ => vec![("amplitude", 0.5 + 0.1 * k), ("omega", 0.5 + k)],
     };
     if let Some(barrier) = barrier {
@@ -50,6 +52,10 @@ fn run(model: &'static str, index: usize, barrier: Option<&Barrier>) -> Vec<u64>
         match model {
             "FlexibleJoint" => assert_eq!(fmu.set_reals(&[("tau", (3.0 * t + k).sin()), ("tau_ext", 0.1 * k)]), fmi2OK),
             "Reference" => {}
+            "FlexibleJointDrive" => {
+                let inputs = [("tau", (3.0 * t + k).sin()), ("q1", 0.3 * t.sin()), ("dq1", 0.3 * t.cos())];
+                assert_eq!(fmu.set_reals(&inputs), fmi2OK);
+            }
             _ => {
                 let (s, c) = (t.sin(), t.cos());
                 let inputs = [

@@ -20,15 +20,16 @@ const Q1_0: Variable = Variable::real("q1_0", "Initial link angle q1 at the star
     .display_unit("deg");
 const DQ1_0: Variable =
     Variable::real("dq1_0", "Initial link angular velocity dq1 at the start time").parameter(0.0).fixed().unit("rad/s");
-const Q2_0: Variable = Variable::real("q2_0", "Initial motor angle q2 at the start time")
-    .parameter(0.0)
-    .fixed()
-    .unit("rad")
-    .display_unit("deg");
-const DQ2_0: Variable = Variable::real("dq2_0", "Initial motor angular velocity dq2 at the start time")
-    .parameter(0.0)
-    .fixed()
-    .unit("rad/s");
+// The motor's, which the drive FMU (flexible_joint_drive.rs) declares alike.
+pub(super) const Q2_0: Variable =
+    parameter(FlexibleJointParams::INITIAL_MOTOR_ANGLE, "Initial motor angle q2 at the start time")
+        .fixed()
+        .unit("rad")
+        .display_unit("deg");
+pub(super) const DQ2_0: Variable =
+    parameter(FlexibleJointParams::INITIAL_MOTOR_VELOCITY, "Initial motor angular velocity dq2 at the start time")
+        .fixed()
+        .unit("rad/s");
 
 declare_variables! {
     pub enum Var {
@@ -36,16 +37,15 @@ declare_variables! {
         Dq1 = Variable::real(DQ1_NAME, "Link angular velocity dq1/dt (x2)").state_output(DQ1_0.name).unit("rad/s"),
         Q2 = Variable::real(Q2_NAME, "Motor angle q2 (x3)").state_output(Q2_0.name).unit("rad").display_unit("deg"),
         Dq2 = Variable::real(DQ2_NAME, "Motor angular velocity dq2/dt (x4)").state_output(DQ2_0.name).unit("rad/s"),
-        Tau = Variable::real("tau", "Motor torque applied to the motor shaft, held over each step")
-            .input(0.0).unit("N.m"),
+        Tau = MOTOR_TORQUE,
         TauExt = Variable::real("tau_ext", "External disturbance torque on the link, held over each step")
             .input(0.0).unit("N.m"),
         M = parameter(FlexibleJointParams::M, "Link mass").unit("kg"),
         L = parameter(FlexibleJointParams::L, "Distance from the joint axis to the link's centre of mass").unit("m"),
         G = parameter(FlexibleJointParams::G, "Gravitational acceleration").unit("m/s2"),
         I = parameter(FlexibleJointParams::LINK_INERTIA, "Link inertia about the joint axis").unit("kg.m2"),
-        J = parameter(FlexibleJointParams::MOTOR_INERTIA, "Motor rotor inertia").unit("kg.m2"),
-        K = parameter(FlexibleJointParams::STIFFNESS, "Torsional stiffness of the joint").unit("N.m/rad"),
+        J = MOTOR_INERTIA,
+        K = STIFFNESS,
         MaxStep = parameter(
             Rk4::MAX_STEP,
             "Largest internal RK4 sub-step; each communication step is split into equal sub-steps no longer than this (not used when the host sets a tolerance)"
@@ -64,6 +64,15 @@ declare_variables! {
             .derivative_of(DQ2_NAME).unit("rad/s2"),
     }
 }
+
+// What the drive FMU declares alike.
+pub(super) const MOTOR_INERTIA: Variable =
+    parameter(FlexibleJointParams::MOTOR_INERTIA, "Motor rotor inertia").unit("kg.m2");
+pub(super) const STIFFNESS: Variable =
+    parameter(FlexibleJointParams::STIFFNESS, "Torsional stiffness of the joint").unit("N.m/rad");
+/// The motor's torque input, which the drive FMU declares alike.
+pub(super) const MOTOR_TORQUE: Variable =
+    Variable::real("tau", "Motor torque applied to the motor shaft, held over each step").input(0.0).unit("N.m");
 
 // The state variables' names, which their derivatives refer to.
 const Q1_NAME: &str = "q1";

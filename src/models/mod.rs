@@ -6,6 +6,7 @@
 pub mod closed_loop;
 mod common;
 pub mod flexible_joint;
+pub mod flexible_joint_drive;
 pub mod reference;
 pub mod sliding_mode_controller;
 pub mod synergetic_controller;

@@ -35,4 +35,5 @@ pub const UNITS: &[Unit] = &[
     Unit { name: "kg.m2", base: base(1, 2, 0, 0), display_units: &[] },
     Unit { name: "N.m", base: base(1, 2, -2, 0), display_units: &[] },
     Unit { name: "N.m/rad", base: base(1, 2, -2, -1), display_units: &[] },
+    Unit { name: "N.m.s/rad", base: base(1, 2, -1, -1), display_units: &[] },
 ];

@@ -36,7 +36,8 @@ pub fn vrs_of_type(model: &str, kind: Type) -> Vec<u32> {
     fmi2_host::vrs_of_type(spec(model), kind)
 }
 
-pub const MODELS: [&str; 4] = ["FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference"];
+pub const MODELS: [&str; 5] =
+    ["FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference", "FlexibleJointDrive"];
 
 /// The torque that makes the plant's step non-finite (fmi2Discard).
 pub const HUGE_TORQUE: f64 = 1.7e308;

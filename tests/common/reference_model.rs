@@ -116,6 +116,13 @@ pub fn plant_step_fails(values: &[f64], h: f64) -> bool {
     substeps > 1e7 || huge
 }
 
+/// What fmi2DoStep does on the drive: refuses a step of more than 10^7
+/// sub-steps (its inputs in this test's pools keep it finite).
+pub fn drive_step_fails(values: &[f64], h: f64) -> bool {
+    let max_step = values[vr("FlexibleJointDrive", "max_step") as usize];
+    ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0) > 1e7
+}
+
 /// Whether `vr` is one of the plant's state derivatives and not finite at
 /// the predicted state and inputs (a read of it is then refused): with this
 /// test's huge inputs and states the right-hand side can overflow.
@@ -214,7 +221,9 @@ pub fn predict_step(
 ) -> fmi2Status {
     if !(h > 0.0 && h.is_finite()) {
         fmi2Error
-    } else if model == "FlexibleJoint" && plant_step_fails(&predicted.values, h) {
+    } else if (model == "FlexibleJoint" && plant_step_fails(&predicted.values, h))
+        || (model == "FlexibleJointDrive" && drive_step_fails(&predicted.values, h))
+    {
         predicted.state = after_discard;
         fmi2Discard
     } else {

@@ -9,10 +9,16 @@
 //! The inputs are the ones the model receives in the paper's regulation
 //! case: the plant driven by the synergetic controller's torque, each
 //! controller fed by the plant state of its own closed loop. The Reference
-//! has no inputs and runs its default experiment (sin(0.5 t)).
+//! has no inputs and runs its default experiment (sin(0.5 t)). The drive
+//! runs coupled to nothing: fed with the synergetic controller's torque and
+//! the link's motion of that same closed loop (the plant's q1, dq1), from
+//! the plant's initial motor state, so its q2, dq2 follow the plant's
+//! motor to within the coupling error (docs/DRIVE.md).
 
 use flexjoint_fmu::models::closed_loop::{self, CONTROLLERS, Case};
-use flexjoint_fmu::models::{flexible_joint, reference, sliding_mode_controller, synergetic_controller};
+use flexjoint_fmu::models::{
+    flexible_joint, flexible_joint_drive, reference, sliding_mode_controller, synergetic_controller,
+};
 use flexjoint_fmu::ssp::System;
 use fmi_exporter::ls_ref::{Comparison, Experiment, TimeSeries};
 use fmi_exporter::{Causality, ModelSpec, ssv};
@@ -38,7 +44,9 @@ const PROCEDURE_HTML: &str = "<p>In FMI 2.0 co-simulation: <code>fmi2SetupExperi
     so a row's outputs are those after the step that ends there, computed with the inputs of the row before.</p>";
 
 /// One model's experiment: its parameters and inputs from the closed loop
-/// `system` (the component `component`), or none.
+/// `system` (those of the component `component`, whose variables of the
+/// same names it takes; an input the component does not receive is taken
+/// from another component that receives one of that name), or none.
 struct Source {
     system: System,
     component: &'static str,
@@ -70,6 +78,15 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
             )
         }
         name if name == reference::SPEC.name => (None, "The reference with its default parameters".to_string()),
+        name if name == flexible_joint_drive::SPEC.name => (
+            Some(Source { system: loop_of("Synergetic"), component: closed_loop::PLANT }),
+            format!(
+                "The drive coupled to nothing, from the plant's initial motor state of the paper's {CASE} case, fed with \
+                 the torque the synergetic controller (paper's gains) applied to the plant in that closed loop and with \
+                 the plant's link angle q1 and velocity dq1 there: q2, dq2 follow the plant's motor, the link's angle held \
+                 over each step"
+            ),
+        ),
         other => return Err(format!("no reference experiment declared for {other}")),
     };
     let e = spec.default_experiment;
@@ -84,10 +101,22 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
             }
             let inputs = run_closed_loop(&source.system, e.start_time, e.step_size, steps)?;
             let component = source.system.components.iter().find(|c| c.name == source.component).expect("declared");
-            let set = source.system.parameters.ssv(&source.system, component)?;
+            let mut set = source.system.parameters.ssv(&source.system, component)?;
+            // The component's parameters this model has too (the drive has
+            // the plant's q2_0, dq2_0, not its q1_0, dq1_0).
+            set.values = set
+                .values
+                .iter()
+                .filter_map(|p| Some(ssv::Value { variable: spec.variable_named(p.variable.name)?, value: p.value }))
+                .collect();
             let parameters = (!set.values.is_empty()).then_some(set);
-            let received = inputs.into_iter().find(|(component, _)| *component == source.component).map(|(_, s)| s);
-            (parameters, received.map(|series| with_every_input(spec, series)))
+            // The component's own inputs first, then what the others receive.
+            let mut received: Vec<TimeSeries> = Vec::new();
+            for (name, series) in inputs {
+                if name == source.component { received.insert(0, series) } else { received.push(series) }
+            }
+            let has_inputs = spec.variables.iter().any(|v| v.causality == Causality::Input);
+            (parameters, has_inputs.then(|| with_every_input(spec, &received)))
         }
         None => (None, None),
     };
@@ -114,19 +143,27 @@ fn output_names(spec: &ModelSpec) -> Vec<&'static str> {
     spec.variables.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect()
 }
 
-/// The stimuli with a column for every input of the model: those the loop
-/// does not feed (the plant's disturbance `tau_ext`) hold their start value,
-/// so that a host finds every input in the file.
-fn with_every_input(spec: &ModelSpec, received: TimeSeries) -> TimeSeries {
+/// The stimuli with a column for every input of the model, each from the
+/// first of the `received` series that has it: those the loop does not feed
+/// (the plant's disturbance `tau_ext`) hold their start value, so that a
+/// host finds every input in the file.
+fn with_every_input(spec: &ModelSpec, received: &[TimeSeries]) -> TimeSeries {
     let inputs: Vec<&'static fmi_exporter::Variable> =
         spec.variables.iter().filter(|v| v.causality == Causality::Input).collect();
-    let column = |name: &str| received.names.iter().position(|n| *n == name);
-    let rows = received
-        .rows
-        .iter()
-        .map(|row| inputs.iter().map(|v| column(v.name).map_or(v.start.unwrap_or(0.0), |j| row[j])).collect())
+    let column =
+        |name: &str| received.iter().find_map(|series| Some((series, series.names.iter().position(|n| *n == name)?)));
+    let columns: Vec<_> = inputs.iter().map(|v| column(v.name)).collect();
+    let times = received[0].times.clone();
+    let rows = (0..times.len())
+        .map(|k| {
+            inputs
+                .iter()
+                .zip(&columns)
+                .map(|(v, found)| found.map_or(v.start.unwrap_or(0.0), |(series, j)| series.rows[k][j]))
+                .collect()
+        })
         .collect();
-    TimeSeries { names: inputs.iter().map(|v| v.name).collect(), times: received.times, rows }
+    TimeSeries { names: inputs.iter().map(|v| v.name).collect(), times, rows }
 }
 
 fn grid(start: f64, step: f64, steps: usize) -> Vec<f64> {
