@@ -35,6 +35,7 @@ PARAMETERS = {
     "SynergeticController": dict(Ts=TS),
     "SlidingModeController": dict(Ts=TS),
     "Reference": dict(omega=2.0, amplitude=0.7),
+    "FlexibleJointDrive": dict(q2_0=0.3, dq2_0=0.5, d=0.2),
 }
 
 
@@ -44,6 +45,8 @@ def inputs(model: str, t: float) -> dict[str, float]:
     if model == "Reference":
         return {}
     s, c = math.sin(t), math.cos(t)
+    if model == "FlexibleJointDrive":
+        return dict(tau=2.0 * math.sin(3.0 * t), q1=0.3 * s, dq1=0.3 * c)
     return dict(q1=0.3 * s, dq1=0.3 * c, q2=0.31 * s, dq2=0.31 * c, xd=0.5 * s, dxd=0.5 * c, d2xd=-0.5 * s,
                 d3xd=-0.5 * c, d4xd=0.5 * s)
 

@@ -30,6 +30,8 @@ def drive(slave: HostedSlave, steps: int, h: float = 1e-3) -> np.ndarray:
         t = slave.time
         if slave.model == "FlexibleJoint":
             slave.set(tau=math.sin(2 * t), tau_ext=0.05)
+        elif slave.model == "FlexibleJointDrive":
+            slave.set(tau=math.sin(2 * t), q1=0.2 * math.sin(t), dq1=0.2 * math.cos(t))
         elif slave.model != "Reference":
             slave.set(q1=0.2 * math.sin(t), dq1=0.2 * math.cos(t), xd=0.4 * math.sin(t), dxd=0.4 * math.cos(t))
         slave.step(h)
@@ -244,6 +246,7 @@ OTHER_PARAMETERS = {
     "SynergeticController": dict(K=-20.0, T1=0.1, Ts=0.002, tau_max=4.0),
     "SlidingModeController": dict(alpha1=8.0, alpha2=12.0, alpha3=6.0, Gamma=500.0, Ts=0.002),
     "Reference": dict(omega=3.0, amplitude=0.2, phase=0.4),
+    "FlexibleJointDrive": dict(q2_0=-0.2, dq2_0=0.1, k=80.0, d=0.3, max_step=5e-4),
 }
 
 
