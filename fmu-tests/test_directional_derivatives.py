@@ -326,3 +326,39 @@ def test_reference_outputs_depend_on_time_only(make_slave):
 def test_every_fmu_declares_directional_derivatives(extract_fmu):
     for model in ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference"):
         assert extract_fmu(model).model_description.coSimulation.providesDirectionalDerivative, model
+
+
+# ---------------------------------------------------------------------------
+# The drive
+
+DRIVE_KNOWNS = ("q2", "dq2", "tau", "q1", "dq1")
+DRIVE_UNKNOWNS = ("q2", "dq2", "tau_spring", "der(q2)", "der(dq2)")
+
+
+def drive_at(slave: HostedSlave, parameters: dict[str, float], point: np.ndarray) -> np.ndarray:
+    """The drive's unknowns with its state and inputs at `point` (DRIVE_KNOWNS order)."""
+    slave.fmu.reset()
+    slave.initialize(**parameters, q2_0=point[0], dq2_0=point[1])
+    slave.set(tau=point[2], q1=point[3], dq1=point[4])
+    return np.array(slave.get(*DRIVE_UNKNOWNS))
+
+
+def test_drive_jacobian_matches_central_differences(make_slave, figures):
+    # The drive is affine in its states and inputs: tau_spring's direct
+    # dependence on q1, dq1 (and none on tau) is what a host's loop solver reads.
+    rng = np.random.default_rng(12)
+    slave = make_slave("FlexibleJointDrive").instantiate()
+    worst = 0.0
+    for _ in range(POINTS):
+        parameters = dict(J=rng.uniform(0.3, 2.0), k=rng.uniform(10.0, 100.0), d=rng.uniform(0.0, 2.0))
+        point = np.concatenate([rng.uniform(-2, 2, 2), rng.uniform(-10, 10, 1), rng.uniform(-2, 2, 2)])
+        seed = rng.uniform(-1, 1, len(DRIVE_KNOWNS))
+        ahead, behind = drive_at(slave, parameters, point + H * seed), drive_at(slave, parameters, point - H * seed)
+        value = drive_at(slave, parameters, point)
+        analytic = derivative(slave, DRIVE_UNKNOWNS, DRIVE_KNOWNS, seed)
+        error = relative_error(analytic, (ahead - behind) / (2 * H), value)
+        worst = max(worst, float(error.max()))
+        assert error.max() < TOLERANCE, (parameters, point, seed, analytic, (ahead - behind) / (2 * H))
+    figures.record("FlexibleJointDrive: directional derivative vs central differences, max rel. error", worst,
+                   TOLERANCE)
+    assert derivative(slave, ("tau_spring",), ("tau",), (1.0,)).tolist() == [0.0]
