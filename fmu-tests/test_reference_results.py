@@ -2,7 +2,8 @@
 the manifest and the experiment file as the texts define them, and a
 re-simulation of the shipped .fmu in fmpy with the shipped parameters and
 stimuli that reproduces the shipped outputs within the tolerance the
-experiment declares; a changed parameter does not.
+experiment declares, and so does the study's own order (study.closed_loop:
+inputs set at t, outputs read at t, then the step); a changed parameter does not.
 
 Everything is read from the .fmu the way a host would find it: the manifest
 names the experiment file, which names its parameter set, stimuli and
@@ -26,6 +27,9 @@ from conftest import MODELS, built, fmu_file
 FOLDER = "extra/org.fmi-standard.fmi-ls-ref"
 MANIFEST = f"{FOLDER}/fmi-ls-manifest.xml"
 FMI_LS = "http://fmi-standard.org/fmi-ls-manifest"
+# The version the standard's text gives (its table of the manifest's
+# attributes; release v1.0.0-beta.1 still says so: docs/REFERENCE_RESULTS.md).
+VERSION = "1.0.0-alpha.1"
 # The roles FMI-LS-REF v1.0.0-beta.1 defines (experiment with its sub-roles).
 ROLES = {"document", "requirement", "specification", "model", "parameter", "system", "testcase", "result", "method",
          "rationale", "report", "request", "delivery", "configuration", "signature", "other", "meta-data",
@@ -46,7 +50,7 @@ class Experiment:
     stop: float
     step: float
     parameters: dict[str, float | int | bool]  # from the SSV file, as fmpy reads it
-    stimuli: np.ndarray | None  # structured: time, then the inputs
+    stimuli: np.ndarray | None  # structured: time, then the inputs, every jump written out (a time twice)
     references: np.ndarray  # structured: time, then the outputs
     absolute: float
     relative: float
@@ -100,19 +104,45 @@ def read_experiment(fmu: Path) -> Experiment:
     )
 
 
+def inputs_at(e: Experiment, t: float) -> dict[str, float]:
+    """The stimuli's value at t: piecewise constant, the later row at a jump
+    (a time written twice)."""
+    row = e.stimuli[np.searchsorted(e.stimuli["time"], t, side="right") - 1]
+    return {name: float(row[name]) for name in e.stimuli.dtype.names[1:]}
+
+
+def at_reference_times(e: Experiment, result: np.ndarray) -> np.ndarray:
+    """The rows of `result` at the references' times (fmpy also records a row
+    at each input jump between them)."""
+    keep = np.isin(result["time"], e.references["time"])
+    return result[keep]
+
+
 def resimulate(e: Experiment, **changed) -> np.ndarray:
     """fmpy as a user calls it, with the experiment's files."""
     outputs = [name for name in e.references.dtype.names if name != "time"]
-    return simulate_fmu(
+    result = simulate_fmu(
         str(e.fmu), fmi_type="CoSimulation", start_time=e.start, stop_time=e.stop, output_interval=e.step,
         start_values={**e.parameters, **changed}, input=e.stimuli, output=outputs,
     )
+    return at_reference_times(e, result)
 
 
-def excess(e: Experiment, result: np.ndarray) -> tuple[float, float]:
+def resimulate_in_the_studys_order(e: Experiment, lag: float = 0.0) -> dict[str, np.ndarray]:
+    """The study's master order (study.closed_loop.run_alone: inputs set at t,
+    outputs read at t, then the step) on the shipped files; with `lag`, the
+    inputs of that much earlier."""
+    from study.closed_loop import run_alone
+
+    outputs = [name for name in e.references.dtype.names if name != "time"]
+    stimuli = None if e.stimuli is None else (lambda t: inputs_at(e, max(t - lag, e.start)))
+    return run_alone(e.fmu.stem, e.parameters, stimuli, outputs, e.start, e.stop, e.step)
+
+
+def excess(e: Experiment, result) -> tuple[float, float]:
     """The largest |simulated - reference| and the largest ratio of it to
     what the comparison allows (<= 1 passes)."""
-    assert len(result) == len(e.references), (len(result), len(e.references))
+    assert len(result["time"]) == len(e.references), (len(result["time"]), len(e.references))
     assert np.array_equal(result["time"], e.references["time"])
     worst_difference, worst_ratio = 0.0, 0.0
     for name in e.references.dtype.names[1:]:
@@ -134,7 +164,7 @@ def test_the_manifest_is_fmi_ls_ref(model):
     root = manifest_tree(fmu)
     assert root.tag == "fmiReferences"
     assert root.get(f"{{{FMI_LS}}}fmi-ls-name") == "org.fmi-standard.fmi-ls-ref"
-    assert root.get(f"{{{FMI_LS}}}fmi-ls-version") == "1.0.0-beta.1"
+    assert root.get(f"{{{FMI_LS}}}fmi-ls-version") == VERSION
     assert root.get(f"{{{FMI_LS}}}fmi-ls-description") == (
         "Layered Standard providing information on related files included in an FMU.")
     related = root.findall("Related")
@@ -189,11 +219,16 @@ def test_the_fmus_documentation_links_the_reference_results(experiment):
     assert "How to compare" in text and "fmi2DoStep" in text
 
 
-def test_the_experiment_is_the_default_one_on_the_communication_grid(experiment):
+def test_the_experiment_is_the_default_one_on_a_coarser_grid(experiment):
+    """The default experiment's start and stop, at a whole multiple of its
+    step (the files stay small; the models reproduce at any step: the plant
+    integrates in 1 ms sub-steps, the others have no state)."""
     e = experiment
     description = read_model_description(str(e.fmu))
     default = description.defaultExperiment
-    assert (e.start, e.stop, e.step) == (float(default.startTime), float(default.stopTime), float(default.stepSize))
+    assert (e.start, e.stop) == (float(default.startTime), float(default.stopTime))
+    ratio = e.step / float(default.stepSize)
+    assert ratio >= 1 and abs(ratio - round(ratio)) < 1e-9, (e.step, default.stepSize)
     steps = round((e.stop - e.start) / e.step)
     assert np.array_equal(e.references["time"], e.start + np.arange(steps + 1) * e.step)
     variables = {v.name: v for v in description.modelVariables}
@@ -203,13 +238,32 @@ def test_the_experiment_is_the_default_one_on_the_communication_grid(experiment)
     if e.stimuli is None:
         assert not inputs or description.modelName == "Reference"
     else:
-        assert np.array_equal(e.stimuli["time"], e.references["time"])
+        times = e.stimuli["time"]
+        assert times[0] == e.start and times[-1] == e.stop and np.all(np.diff(times) >= 0)
         assert set(e.stimuli.dtype.names[1:]) == inputs  # every input, so that fmpy warns of none missing
     for name in e.parameters:
         assert variables[name].causality == "parameter", name
     if e.stimuli is not None and "K" in variables:  # the synergetic controller: its paper gains
         assert e.parameters["exact_tracking"] is False and e.parameters["K"] == float(variables["K"].start)
     assert 0 < e.absolute <= 1e-6 and 0 <= e.relative <= 1e-6
+
+
+def test_the_stimuli_jump_where_every_host_order_sees_one_value(experiment):
+    """The plant's inputs jump at the communication points (held over each
+    step); a controller's halfway between them, so that at every
+    communication point their value is the same just before and after."""
+    e = experiment
+    if e.stimuli is None:
+        return
+    times = e.stimuli["time"]
+    jumps = times[1:][np.diff(times) == 0]
+    assert len(jumps) == round((e.stop - e.start) / e.step)
+    on_grid = np.isin(jumps, e.references["time"])
+    if "tau" in e.stimuli.dtype.names:
+        assert on_grid.all()
+    else:
+        assert not on_grid.any()
+        assert np.allclose(jumps, e.references["time"][1:] - e.step / 2, rtol=0, atol=1e-12)
 
 
 def test_the_stimuli_are_the_signals_of_the_regulation_case(experiment):
@@ -239,16 +293,39 @@ def test_the_stimuli_are_what_the_studys_master_gives_in_the_regulation_case(exp
     name = e.fmu.stem
     controller = CONTROLLERS["smc" if name == "SlidingModeController" else "synergetic_paper"]
     master = run(scenario(CASES["regulation"], controller))
-    assert np.array_equal(master["time"], e.stimuli["time"])
+    every = round(e.step / (master["time"][1] - master["time"][0]))
+    times = e.references["time"]
+    assert np.allclose(master["time"][::every], times, rtol=0, atol=1e-12)
     columns = ["tau"] if name == "FlexibleJoint" else [n for n in e.stimuli.dtype.names[1:]]
+    shipped = [inputs_at(e, t) for t in times]
     for column in columns:
-        assert np.max(np.abs(master[column] - e.stimuli[column])) <= 1e-12, column
+        values = np.array([row[column] for row in shipped])
+        assert np.max(np.abs(master[column][::every] - values)) <= 1e-12, column
 
 
 def test_fmpy_reproduces_the_shipped_references(experiment):
     difference, ratio = excess(experiment, resimulate(experiment))
-    print(f"{experiment.fmu.name}: largest difference {difference:.3g}, {ratio:.3g} of the tolerance")
+    print(f"{experiment.fmu.name}: fmpy's simulate_fmu: largest difference {difference:.3g}, {ratio:.3g} of the tolerance")
     assert ratio <= 1.0, f"{experiment.fmu.name} differs by {difference:.3g} from its references"
+
+
+def test_the_studys_order_reproduces_the_shipped_references(experiment):
+    """The second host order: inputs set at t, outputs read at t
+    (study.closed_loop's), on the same files; the same references."""
+    difference, ratio = excess(experiment, resimulate_in_the_studys_order(experiment))
+    print(f"{experiment.fmu.name}: the study's order: largest difference {difference:.3g}, {ratio:.3g} of the tolerance")
+    assert ratio <= 1.0, f"{experiment.fmu.name} differs by {difference:.3g} from its references"
+
+
+@pytest.mark.parametrize("model", ["SynergeticController", "SlidingModeController"])
+def test_the_inputs_of_the_row_before_fail_the_controllers(model):
+    """Negative control of the convention: a controller's row is the law at
+    that row's inputs (direct feedthrough), so the old convention (the inputs
+    of the row before, as fmpy's order read plain per-point stimuli) fails by far."""
+    experiment = read_experiment(built(fmu_file(model)))
+    difference, ratio = excess(experiment, resimulate_in_the_studys_order(experiment, lag=experiment.step))
+    print(f"{experiment.fmu.name}: the inputs one row late: largest difference {difference:.3g}")
+    assert ratio > 1000.0, f"one row late moved the outputs by only {difference:.3g}"
 
 
 def test_a_changed_parameter_fails_the_comparison(experiment):

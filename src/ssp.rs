@@ -87,6 +87,9 @@ pub struct ParameterSet {
     pub name: &'static str,
     pub description: &'static str,
     pub values: Vec<ParameterValue>,
+    /// What the set's SSV file for a component says it holds, where that is
+    /// less than the whole set (`description`): (component, description).
+    pub component_descriptions: Vec<(&'static str, &'static str)>,
 }
 
 impl ParameterSet {
@@ -103,7 +106,12 @@ impl ParameterSet {
         for p in self.values.iter().filter(|p| p.target.component == component.name) {
             values.push(ssv::Value { variable: system.variable(p.target)?, value: p.value });
         }
-        Ok(ssv::ParameterSet { name: self.name, description: self.description, values })
+        let description = self
+            .component_descriptions
+            .iter()
+            .find(|(name, _)| *name == component.name)
+            .map_or(self.description, |&(_, description)| description);
+        Ok(ssv::ParameterSet { name: self.name, description, values })
     }
 }
 
@@ -436,11 +444,13 @@ mod tests {
                     ParameterValue { target: at("a", "mode"), value: 2.0 },
                     ParameterValue { target: at("b", "u"), value: -1.0 },
                 ],
+                component_descriptions: vec![("b", "the sink part of a case")],
             },
             other_parameter_sets: vec![ParameterSet {
                 name: "other case",
                 description: "another case",
                 values: vec![ParameterValue { target: at("a", "gain"), value: 3.0 }],
+                component_descriptions: Vec::new(),
             }],
             experiment: DefaultExperiment { start_time: 0.0, stop_time: 2.0, step_size: 1e-3 },
         }
@@ -479,6 +489,8 @@ mod tests {
             assert!(files[0].1.contains(fragment), "missing {fragment} in\n{}", files[0].1);
         }
         assert!(files[1].1.contains(r#"<ssv:Parameter name="u"><ssv:Real value="-1"/></ssv:Parameter>"#));
+        // A component's file may say what it holds of the set.
+        assert!(files[1].1.contains(r#"name="case" description="the sink part of a case">"#), "{}", files[1].1);
         // Parameters are not connectors, nor are inputs nothing feeds.
         assert!(!ssd.contains(r#"Connector name="gain""#));
         let mut unconnected = system.clone();

@@ -20,6 +20,7 @@ series equal `run`'s bit for bit (fmu-tests/test_robustness.py).
 from __future__ import annotations
 
 import ctypes
+import os
 import shutil
 import tempfile
 from collections import deque
@@ -34,7 +35,9 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
 REPO = Path(__file__).resolve().parent.parent
-DIST = REPO / "dist"
+# The FMUs: the release build's dist/, or FLEXJOINT_DIST (relative to the
+# repository), which scripts/main-job sets to dist/native/, this machine's build.
+DIST = REPO / os.environ.get("FLEXJOINT_DIST", "dist")
 
 STATE = ["q1", "dq1", "q2", "dq2"]
 # The plant's fixed parameters that set its initial state, in STATE's order.
@@ -255,6 +258,41 @@ def run(
     finally:
         for c in components:
             c.slave.freeInstance()
+        shutil.rmtree(unpack_root, ignore_errors=True)
+
+
+def run_alone(fmu: str, parameters: dict, inputs_at: Callable[[float], dict] | None, outputs: list[str],
+              start: float, stop: float, step: float) -> dict[str, np.ndarray]:
+    """One FMU alone in `run`'s order, which is FMI's: at every communication
+    point t the inputs at t set (`inputs_at(t)`, a dict by name), the
+    outputs read, then the step from t. For a controller's direct
+    feedthrough that gives the law at the inputs of the same instant.
+    Returns the outputs keyed by name, and "time"."""
+    unpack_root = Path(tempfile.mkdtemp(prefix="flexjoint-"))
+    component = None
+    try:
+        component = Component(fmu, "alone", unpack_root)
+        slave, out_vr = component.slave, component.vrs(outputs)
+        steps = int(round((stop - start) / step))
+        slave.setupExperiment(startTime=start)
+        component.set(parameters)
+        slave.enterInitializationMode()
+        if inputs_at is not None:
+            component.set(inputs_at(start))
+        slave.exitInitializationMode()
+        log = np.empty((steps + 1, 1 + len(outputs)))
+        for k in range(steps + 1):
+            t = start + k * step
+            if inputs_at is not None and k > 0:
+                component.set(inputs_at(t))
+            log[k] = [t, *slave.getReal(out_vr)]
+            if k < steps:
+                slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        slave.terminate()
+        return {name: log[:, i] for i, name in enumerate(["time", *outputs])}
+    finally:
+        if component is not None:
+            component.slave.freeInstance()
         shutil.rmtree(unpack_root, ignore_errors=True)
 
 

@@ -219,7 +219,10 @@ pub fn parameter_set(controller: &ControllerChoice, scenario: &Scenario) -> Para
         let changed = scenario.gain_changes.iter().find(|(n, _)| *n == name).map(|&(_, v)| v);
         values.push(ParameterValue { target: at(CONTROLLER, name), value: changed.unwrap_or(declared) });
     }
-    ParameterSet { name: scenario.name, description: scenario.description, values }
+    // The plant's and the reference's files hold the case alone (initial
+    // state, trajectory), not the gains the set's description names.
+    let component_descriptions = vec![(PLANT, case.description), (REFERENCE, case.description)];
+    ParameterSet { name: scenario.name, description: scenario.description, values, component_descriptions }
 }
 
 /// Every closed-loop system with its file name.

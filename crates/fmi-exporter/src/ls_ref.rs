@@ -1,5 +1,5 @@
 //! Reference results inside an FMU, in the layered standard FMI-LS-REF
-//! (v1.0.0-beta.1; the texts followed and where they came from: the
+//! (release v1.0.0-beta.1, whose text gives the version `1.0.0-alpha.1`; the texts followed and where they came from: the
 //! repository's `docs/REFERENCE_RESULTS.md`). Nothing here depends on the FMI
 //! version: the FMI 2.0 and the FMI 3.0 packagers add the same files.
 //!
@@ -29,8 +29,10 @@ use std::fmt::Write as _;
 pub const FOLDER: &str = "extra/org.fmi-standard.fmi-ls-ref";
 /// `fmi-ls:fmi-ls-name`, fixed by the standard.
 pub const NAME: &str = "org.fmi-standard.fmi-ls-ref";
-/// `fmi-ls:fmi-ls-version`: the release followed.
-pub const VERSION: &str = "1.0.0-beta.1";
+/// `fmi-ls:fmi-ls-version` as the standard's text gives it (its table of
+/// the manifest's attributes and its example, unchanged in release
+/// v1.0.0-beta.1, the one followed; docs/REFERENCE_RESULTS.md).
+pub const VERSION: &str = "1.0.0-alpha.1";
 /// `fmi-ls:fmi-ls-description`, fixed by the standard's schema.
 pub const DESCRIPTION: &str = "Layered Standard providing information on related files included in an FMU.";
 /// The namespace of the `fmi-ls:` attributes (FMI 3.0's layered standard manifest).
@@ -98,7 +100,9 @@ pub struct Experiment {
     pub step_size: f64,
     /// Applied before initialization; `None` for the model's defaults.
     pub parameters: Option<ssv::ParameterSet>,
-    /// The inputs at each communication point; `None` for a model without inputs.
+    /// The inputs, piecewise constant: a row per communication point, or
+    /// with every jump written out (a time twice: the value before, then
+    /// after), from the start to the stop time; `None` for a model without inputs.
     pub stimuli: Option<TimeSeries>,
     /// The outputs at each communication point.
     pub references: TimeSeries,
@@ -135,7 +139,17 @@ impl Experiment {
                     }
                 }
             }
-            if series.times.len() != expected_rows || series.rows.len() != expected_rows {
+            let rows_fit = match causality {
+                // The stimuli may write out their jumps: more rows, in time order, start to stop.
+                crate::Causality::Input => {
+                    series.rows.len() >= expected_rows
+                        && series.times.windows(2).all(|w| w[0] <= w[1])
+                        && series.times.first() == Some(&self.start_time)
+                        && series.times.last().is_some_and(|&t| (t - self.stop_time).abs() <= 1e-9 * self.step_size)
+                }
+                _ => series.rows.len() == expected_rows,
+            };
+            if !rows_fit || series.times.len() != series.rows.len() {
                 return Err(format!("{place}: {what} have {} rows, not {expected_rows}", series.rows.len()));
             }
             if let Some(row) = series.rows.iter().find(|row| row.len() != series.names.len()) {
@@ -263,7 +277,8 @@ pub fn documentation(spec: &ModelSpec, experiment: &Experiment) -> String {
     let _ = write!(
         out,
         "<code>{}</code> (its outputs). The CSV files: comma separated, a header <code>time,&lt;variable&gt;,...</code> \
-         with the names of the model description, one row per communication point, SI units as declared.</p>\n\
+         with the names of the model description, one row per communication point (in the inputs, a time written twice \
+         is a jump: the value before, then the value from that instant on), SI units as declared.</p>\n\
          <h2>The experiment</h2>\n<p>{}</p>\n<p>From t = {} to {} s in steps of {} s.</p>\n\
          <h2>How the references were computed</h2>\n{}\n\
          <h2>How to compare</h2>\n<p>Re-simulate the same way, then at every row and for every output: \
@@ -379,6 +394,18 @@ mod tests {
         refused(|e| e.references.rows[1][0] = f64::NAN, "not finite");
         refused(|e| e.comparison = Comparison { absolute: 0.0, relative: 0.0 }, "accepts nothing");
         refused(|e| e.parameters.as_mut().unwrap().values[0].value = f64::INFINITY, "p = INF is invalid");
+        // Stimuli with their jumps written out: in time order, from start to stop.
+        refused(|e| e.stimuli.as_mut().unwrap().times = vec![0.0, 1.0, 0.5], "stimuli have 3 rows");
+        refused(|e| e.stimuli.as_mut().unwrap().times = vec![0.0, 0.5, 0.75], "stimuli have 3 rows");
+        let mut held = experiment();
+        held.stimuli = Some(TimeSeries {
+            names: vec![Var::U.name()],
+            times: vec![0.0, 0.25, 0.25, 0.75, 0.75, 1.0],
+            rows: [1.0, 1.0, 2.0, 2.0, 3.0, 3.0].iter().map(|&v| vec![v]).collect(),
+        });
+        assert_eq!(held.check(&spec), Ok(()));
+        held.references.rows.pop();
+        assert!(held.check(&spec).unwrap_err().contains("references have 2 rows, not 3"));
     }
 
     #[test]

@@ -28,14 +28,27 @@ const CASE: &str = "regulation";
 /// libm and FMA, far below what a changed parameter does (1e-4 and more).
 pub const COMPARISON: Comparison = Comparison { absolute: 1e-9, relative: 1e-9 };
 
+/// The experiments' communication step and output interval: ten of the
+/// models' 1 ms steps. A re-simulation at this step reproduces the results
+/// exactly (the plant integrates each step in 1 ms RK4 sub-steps, the
+/// others have no state), and the files are a tenth of what 1 ms gives.
+const OUTPUT_INTERVAL: f64 = 0.01;
+
 /// How the references were computed: what a host must do to reproduce them.
-const PROCEDURE_HTML: &str = "<p>In FMI 2.0 co-simulation: <code>fmi2SetupExperiment</code> at the start time \
-    (no tolerance, no stop time), the experiment's parameters set, <code>fmi2EnterInitializationMode</code>, the \
-    inputs of the first row set, <code>fmi2ExitInitializationMode</code>, the outputs read as the first row; then for \
-    each row k the inputs of row k set, <code>fmi2DoStep(t_k, stepSize)</code> and the outputs read as row k + 1, with \
-    t_k = startTime + k stepSize. This is what fmpy's <code>simulate_fmu(fmu, start_time, stop_time, \
-    output_interval=stepSize, start_values=&lt;the SSV&gt;, input=&lt;the stimuli&gt;)</code> does with these files, \
-    so a row's outputs are those after the step that ends there, computed with the inputs of the row before.</p>";
+const PROCEDURE_HTML: &str = "<p>FMI's order (FMI 2.0 co-simulation): <code>fmi2SetupExperiment</code> at the start \
+    time (no tolerance, no stop time), the experiment's parameters set, <code>fmi2EnterInitializationMode</code>, the \
+    inputs at the start time set, <code>fmi2ExitInitializationMode</code>; then at each communication point t_k = \
+    startTime + k stepSize: the inputs at t_k set, the outputs read as the row of t_k, then <code>fmi2DoStep(t_k, \
+    stepSize)</code>. So every row holds the outputs at its instant computed with the inputs at the same instant: for \
+    a controller's direct feedthrough, the law at that row's inputs.</p>\n\
+    <p>The stimuli are piecewise constant and their file gives every jump explicitly (a time written twice: the value \
+    before, then the value from that instant on). The plant's inputs jump at the communication points and hold over \
+    each step. A controller's inputs jump halfway between two communication points, so their value at every \
+    communication point is unambiguous: a host that sets the inputs at t_k before reading the outputs at t_k (FMI's \
+    order, also <code>study/closed_loop.py</code>'s) and fmpy's <code>simulate_fmu(fmu, start_time, stop_time, \
+    output_interval=stepSize, start_values=&lt;the SSV&gt;, input=&lt;the stimuli&gt;)</code>, which steps to each \
+    input jump and sets the new value there, both reproduce the references at the communication points (fmpy also \
+    records a row at each jump, which is not a communication point: compare at the references' times).</p>";
 
 /// One model's experiment: its parameters and inputs from the closed loop
 /// `system` (the component `component`), or none.
@@ -73,31 +86,39 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
         other => return Err(format!("no reference experiment declared for {other}")),
     };
     let e = spec.default_experiment;
-    let steps = ((e.stop_time - e.start_time) / e.step_size).round() as usize;
+    let interval = OUTPUT_INTERVAL;
+    let steps = ((e.stop_time - e.start_time) / interval).round() as usize;
     let (parameters, stimuli) = match &source {
         Some(source) => {
-            if source.system.experiment.step_size != e.step_size {
+            let loop_step = source.system.experiment.step_size;
+            let every = (interval / loop_step).round() as usize;
+            if every == 0 || (every as f64 * loop_step - interval).abs() > 1e-12 * interval {
                 return Err(format!(
-                    "{}: the closed loop steps by {} s, the model by {} s",
-                    spec.name, source.system.experiment.step_size, e.step_size
+                    "{}: the closed loop steps by {loop_step} s, not a divisor of {interval} s",
+                    spec.name
                 ));
             }
-            let inputs = run_closed_loop(&source.system, e.start_time, e.step_size, steps)?;
+            let inputs = run_closed_loop(&source.system, e.start_time, loop_step, steps * every)?;
             let component = source.system.components.iter().find(|c| c.name == source.component).expect("declared");
             let set = source.system.parameters.ssv(&source.system, component)?;
             let parameters = (!set.values.is_empty()).then_some(set);
             let received = inputs.into_iter().find(|(component, _)| *component == source.component).map(|(_, s)| s);
-            (parameters, received.map(|series| with_every_input(spec, series)))
+            let times = grid(e.start_time, interval, steps);
+            (parameters, received.map(|series| with_every_input(spec, every_nth(series, every, times))))
         }
         None => (None, None),
     };
-    let references = run_alone(spec, parameters.as_ref(), stimuli.as_ref(), e.start_time, e.step_size, steps);
+    let references = run_alone(spec, parameters.as_ref(), stimuli.as_ref(), e.start_time, interval, steps);
+    // A controller's inputs are shipped held around each communication
+    // point, the plant's over each step (PROCEDURE_HTML).
+    let held_around_points = source.as_ref().is_some_and(|s| s.component == closed_loop::CONTROLLER);
+    let stimuli = stimuli.map(|series| with_jumps(series, if held_around_points { interval / 2.0 } else { 0.0 }));
     Ok(Experiment {
         name: "default",
         description,
         start_time: e.start_time,
         stop_time: e.stop_time,
-        step_size: e.step_size,
+        step_size: interval,
         parameters,
         stimuli,
         references,
@@ -127,6 +148,37 @@ fn with_every_input(spec: &ModelSpec, received: TimeSeries) -> TimeSeries {
         .map(|row| inputs.iter().map(|v| column(v.name).map_or(v.start.unwrap_or(0.0), |j| row[j])).collect())
         .collect();
     TimeSeries { names: inputs.iter().map(|v| v.name).collect(), times: received.times, rows }
+}
+
+/// Every `n`-th row of `series` (the first included), at `times` (the
+/// experiment's grid, computed as hosts compute it: start + k step).
+fn every_nth(series: TimeSeries, n: usize, times: Vec<f64>) -> TimeSeries {
+    let rows: Vec<Vec<f64>> = series.rows.into_iter().step_by(n).collect();
+    assert_eq!(rows.len(), times.len(), "one row per communication point");
+    TimeSeries { names: series.names, times, rows }
+}
+
+/// The piecewise-constant signal whose value at each time of `series` is
+/// that row's, written with its jumps explicit: the value of row k holds
+/// from `lead` before t_k (0: from t_k) until the next jump. A jump is a
+/// time written twice, the value before and then the value after, which is
+/// how fmpy and the FMI cross-check read a discontinuity.
+fn with_jumps(series: TimeSeries, lead: f64) -> TimeSeries {
+    let mut held = TimeSeries { names: series.names, times: Vec::new(), rows: Vec::new() };
+    for (k, (&t, row)) in series.times.iter().zip(&series.rows).enumerate() {
+        if k > 0 {
+            let previous = held.rows.last().expect("row 0 is in").clone();
+            held.times.push(t - lead);
+            held.rows.push(previous);
+            held.times.push(t - lead);
+            held.rows.push(row.clone());
+        }
+        if k == 0 || (lead > 0.0 && k + 1 == series.times.len()) {
+            held.times.push(t);
+            held.rows.push(row.clone());
+        }
+    }
+    held
 }
 
 fn grid(start: f64, step: f64, steps: usize) -> Vec<f64> {
@@ -192,8 +244,8 @@ fn run_closed_loop(
     Ok(system.components.iter().map(|c| c.name).zip(logs).collect())
 }
 
-/// The model alone, as fmpy's `simulate_fmu` runs it (see [`PROCEDURE_HTML`]):
-/// every output at every communication point.
+/// The model alone, in FMI's order (see [`PROCEDURE_HTML`]): at each
+/// communication point the inputs set, then every output read, then the step.
 fn run_alone(
     spec: &'static ModelSpec,
     parameters: Option<&ssv::ParameterSet>,
@@ -217,11 +269,15 @@ fn run_alone(
     fmu.enter_initialization_mode();
     set_inputs(0);
     fmu.exit_initialization_mode();
-    let mut rows = vec![fmu.get_reals(&names)];
-    for k in 0..steps {
-        set_inputs(k);
-        fmu.do_step(start + k as f64 * step, step);
+    let mut rows = Vec::with_capacity(steps + 1);
+    for k in 0..=steps {
+        if k > 0 {
+            set_inputs(k);
+        }
         rows.push(fmu.get_reals(&names));
+        if k < steps {
+            fmu.do_step(start + k as f64 * step, step);
+        }
     }
     fmu.terminate();
     TimeSeries { names, times: grid(start, step, steps), rows }
