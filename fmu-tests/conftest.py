@@ -48,7 +48,7 @@ if str(REPO_ROOT) not in sys.path:  # the tests import `study`, a package at the
 DIST = REPO_ROOT / "dist"
 HEADER = DIST / "include" / "flexjoint_fmu.h"
 PLANT_FMU = DIST / "FlexibleJoint.fmu"
-BUILD_HINT = "run scripts/build-fmus"
+BUILD_HINT = "run scripts/build-fmus --all-platforms (scripts/test does)"
 # The standard's headers as shipped with fmpy (fmi2Functions.h and friends).
 FMI_C_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 

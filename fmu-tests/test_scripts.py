@@ -18,30 +18,47 @@ import pytest
 
 from conftest import REPO_ROOT
 
-PACKAGE_LIST = REPO_ROOT / "scripts" / "system-packages.txt"
+PACKAGE_LIST = REPO_ROOT / "scripts" / "system-packages.txt"  # the main job's
+TEST_PACKAGE_LIST = REPO_ROOT / "scripts" / "system-packages-test.txt"  # what scripts/test adds
 INSTALLER = REPO_ROOT / "scripts" / "install-system-packages"
 
 
-def listed_packages() -> list[str]:
+def listed_packages(path: Path = PACKAGE_LIST) -> list[str]:
     packages = []
-    for line in PACKAGE_LIST.read_text().splitlines():
+    for line in path.read_text().splitlines():
         name = line.split("#", 1)[0].strip()
         if name:
             packages.append(name)
     return packages
 
 
-def test_the_list_is_one_debian_package_per_line():
-    # The format other branches append to: a Debian package name, optionally
-    # followed by a '# why' comment.
-    for line in PACKAGE_LIST.read_text().splitlines():
+@pytest.mark.parametrize("path", [PACKAGE_LIST, TEST_PACKAGE_LIST], ids=lambda p: p.name)
+def test_the_list_is_one_debian_package_per_line_each_with_why(path):
+    # The format other branches append to: a Debian package name followed by
+    # a '# why' comment.
+    for line in path.read_text().splitlines():
         if not line.strip() or line.lstrip().startswith("#"):
             continue
-        assert re.fullmatch(r"[a-z0-9][a-z0-9+.-]+\s*(#.*)?", line.strip()), f"not 'package  # why': {line!r}"
-    packages = listed_packages()
+        assert re.fullmatch(r"[a-z0-9][a-z0-9+.-]+\s*#.*\S.*", line.strip()), f"not 'package  # why': {line!r}"
+    packages = listed_packages(path)
     assert len(packages) == len(set(packages)), "a package is listed twice"
-    for needed in ("gcc", "python3-venv", "valgrind", "libtbb12", "libclang-dev", "chromium", "git"):
-        assert needed in packages
+
+
+def test_the_main_job_lists_only_what_it_uses():
+    main, test = listed_packages(PACKAGE_LIST), listed_packages(TEST_PACKAGE_LIST)
+    assert set(main) == {"gcc", "libc6-dev", "git", "ca-certificates", "python3-venv"}, main
+    for needed in ("valgrind", "libtbb12", "libclang-dev", "chromium", "binutils"):
+        assert needed in test and needed not in main, needed
+
+
+def test_the_main_job_goes_on_without_the_test_commands_packages(tmp_path):
+    """Not root, every package of the main job's list there and none of the
+    test command's: the main job does not stop for them (it reaches cargo,
+    here a fake that fails)."""
+    environment, log = fake_system(tmp_path / "bin", set(listed_packages()), uid=1000)
+    result, _ = run(REPO_ROOT / "scripts" / "main-job", environment)
+    assert result.returncode != 0 and "missing Debian packages" not in result.stderr, result.stderr
+    assert calls(log) and calls(log)[0].startswith("cargo build --release"), calls(log)
 
 
 def fake_system(folder: Path, installed: set[str], uid: int) -> tuple[dict, Path]:

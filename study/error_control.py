@@ -25,6 +25,8 @@ import numpy as np
 from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
 
+from study.closed_loop import DIST
+
 H = 2.5e-3
 STOP = 5.0
 X0 = [0.1, 0.0, -0.1, 0.0]
@@ -33,7 +35,7 @@ TOLERANCES = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
 STEPS = round(STOP / H)
 # The plant's defaults (modelDescription), written out for the reference.
 M, L, G, I, J = 1.0, 1.0, 9.81, 1.0, 1.0
-FMU = Path(__file__).resolve().parent.parent / "dist" / "FlexibleJoint.fmu"
+FMU = DIST / "FlexibleJoint.fmu"
 
 
 def rhs(_t, x, k, tau):

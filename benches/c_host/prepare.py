@@ -8,6 +8,7 @@ each model's binaries/linux64/<Model>.so is replaced by that library (the
 unchecked floor of scripts/bench, which is never packaged).
 
 Usage: prepare.py <out> [--binary <library>]"""
+import os
 import shutil
 import sys
 import zipfile
@@ -16,16 +17,18 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 
 REPO = Path(__file__).resolve().parents[2]
+# The FMUs scripts/bench built: this machine's, in FLEXJOINT_DIST (dist/native).
+DIST = REPO / os.environ.get("FLEXJOINT_DIST", "dist")
 MODELS = ("FlexibleJoint", "SynergeticController", "SlidingModeController", "Reference")
 
 
 def main(out: Path, binary: Path | None) -> None:
     for model in MODELS:
-        fmu = REPO / "dist" / f"{model}.fmu"
+        fmu = DIST / f"{model}.fmu"
         target = out / model
         extract(str(fmu), unzipdir=str(target))
         description = read_model_description(str(fmu))
-        fmi3 = REPO / "dist" / "fmi3" / f"{model}.fmu"
+        fmi3 = DIST / "fmi3" / f"{model}.fmu"
         if not fmi3.is_file():
             raise SystemExit(f"no {fmi3}: scripts/build-fmus builds it")
         fmi3_description = read_model_description(str(fmi3))
