@@ -55,6 +55,8 @@ impl Standard {
             "ELF x86-64" => Some("x86_64-linux"),
             "PE x86-64" => Some("x86_64-windows"),
             "ELF aarch64" => Some("aarch64-linux"),
+            "Mach-O x86-64" => Some("x86_64-darwin"),
+            "Mach-O aarch64" => Some("aarch64-darwin"),
             _ => None,
         }
     }
@@ -120,6 +122,13 @@ pub fn binary_kind(library: &[u8]) -> Option<&'static str> {
             "x86" => "PE x86",
             _ => "PE of an unknown architecture",
         })
+    } else if library.starts_with(&[0xcf, 0xfa, 0xed, 0xfe]) {
+        // A 64-bit little-endian Mach-O (MH_MAGIC_64); cputype follows the magic.
+        Some(match u32_at(4)? {
+            0x0100_0007 => "Mach-O x86-64",  // CPU_TYPE_X86_64
+            0x0100_000c => "Mach-O aarch64", // CPU_TYPE_ARM64
+            _ => "Mach-O of an unknown architecture",
+        })
     } else {
         None
     }
@@ -135,6 +144,8 @@ fn expected_kinds(platform: &str) -> Option<&'static [&'static str]> {
         "win64" | "x86_64-windows" => Some(&["PE x86-64"]),
         "x86_64-linux" => Some(&["ELF x86-64"]),
         "aarch64-linux" => Some(&["ELF aarch64"]),
+        "darwin64" | "x86_64-darwin" => Some(&["Mach-O x86-64"]),
+        "aarch64-darwin" => Some(&["Mach-O aarch64"]),
         _ => None,
     }
 }
@@ -253,6 +264,11 @@ mod tests {
         pe[0x80..0x84].copy_from_slice(b"PE\0\0");
         pe[0x84..0x86].copy_from_slice(&0x8664u16.to_le_bytes());
         assert_eq!(binary_kind(&pe), Some("PE x86-64"));
+        let mut macho = vec![0xcf, 0xfa, 0xed, 0xfe, 0x0c, 0x00, 0x00, 0x01];
+        assert_eq!(binary_kind(&macho), Some("Mach-O aarch64"));
+        macho[4] = 0x07;
+        assert_eq!(binary_kind(&macho), Some("Mach-O x86-64"));
+        assert_eq!(Standard::fmi3_platform("Mach-O x86-64"), Some("x86_64-darwin"));
         assert_eq!(binary_kind(b"MZ"), None);
         assert_eq!(binary_kind(b"not a library"), None);
     }
