@@ -232,7 +232,13 @@ def test_the_experiment_is_the_default_one_on_a_coarser_grid(experiment):
     steps = round((e.stop - e.start) / e.step)
     assert np.array_equal(e.references["time"], e.start + np.arange(steps + 1) * e.step)
     variables = {v.name: v for v in description.modelVariables}
-    outputs = [n for n, v in variables.items() if v.causality == "output"]
+    # Every output but one that an input moves at once in a model with states
+    # (reference_runs.rs, output_names: no host order of fmpy's can agree on it).
+    fed_through = {
+        u.variable.name for u in description.outputs
+        if description.derivatives and any(d.causality == "input" for d in (u.dependencies or []))
+    }
+    outputs = [n for n, v in variables.items() if v.causality == "output" and n not in fed_through]
     assert list(e.references.dtype.names) == ["time", *outputs]
     inputs = {n for n, v in variables.items() if v.causality == "input"}
     if e.stimuli is None:

@@ -162,8 +162,20 @@ fn instance(spec: &'static ModelSpec, name: &str) -> Fmu {
     Fmu::with_log(Fmi::linked(), spec, &CString::new(name).expect("no NUL"), fmi2_host::Log::echoing())
 }
 
+/// The outputs the references hold: every output but one that an input moves
+/// at once in a model with states (the drive's `tau_spring`). Its inputs must
+/// hold over each step for the states, and fmpy's `simulate_fmu` reads the
+/// outputs at t_k+1 before it sets the inputs of t_k+1, so no placing of the
+/// stimuli's jumps makes fmpy's order and FMI's agree on such an output
+/// (docs/REFERENCE_RESULTS.md). fmu-tests/test_reference_results.py checks
+/// the same rule from the model description.
 fn output_names(spec: &ModelSpec) -> Vec<&'static str> {
-    spec.variables.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect()
+    let has_states = spec.variables.iter().any(|v| v.derivative_of.is_some());
+    spec.variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && !(has_states && v.dependencies.on_inputs()))
+        .map(|v| v.name)
+        .collect()
 }
 
 /// The stimuli with a column for every input of the model, each from the
