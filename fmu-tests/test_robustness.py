@@ -7,8 +7,10 @@
 - failing runs (a diverging plant's discard, a refused parameter) are rows;
 - a small study on a LocalCluster gives the table of the same samples run
   serially, and a rerun runs only what is missing;
-- with a real `dask scheduler` and two `dask worker` processes on 127.0.0.1,
-  one killed in the middle, the study finishes with every run exactly once.
+- with a real `dask scheduler` and two `dask worker`s started on 127.0.0.1 as
+  the README says (the scheduler outside the checkout, without it on its
+  path), one worker killed in the middle, the study finishes with every run
+  exactly once.
 
 Bounded: about 300 runs of 10 s in all (a minute or two on 2 cores); every process
 started here is stopped here.
@@ -185,19 +187,24 @@ def test_a_small_study_on_a_local_cluster_equals_it_run_serially_and_resumes(tmp
     assert robustness.main(["--lhs-samples", "2", "--no-report", "--out", str(cluster), "--serial"]) == 2
 
 
-def _start(command: list[str], log: Path) -> subprocess.Popen:
-    environment = {**os.environ, "PYTHONPATH": str(REPO_ROOT)}
-    return subprocess.Popen(command, cwd=REPO_ROOT, env=environment, stdout=log.open("w"), stderr=subprocess.STDOUT,
+def _start(command: list[str], log: Path, with_checkout: bool = True, cwd: Path = REPO_ROOT) -> subprocess.Popen:
+    """A process in a session of its own; with_checkout: PYTHONPATH=<checkout>,
+    as the README starts the workers; without: no path to `study` at all."""
+    environment = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    if with_checkout:
+        environment["PYTHONPATH"] = str(REPO_ROOT)
+    return subprocess.Popen(command, cwd=cwd, env=environment, stdout=log.open("w"), stderr=subprocess.STDOUT,
                             start_new_session=True)
 
 
 def _stop(process: subprocess.Popen) -> None:
+    """Stops the process and whatever it started (a worker's nanny and its worker)."""
     if process.poll() is None:
-        process.terminate()
+        os.killpg(process.pid, signal.SIGTERM)
         try:
             process.wait(timeout=15)
         except subprocess.TimeoutExpired:
-            process.kill()
+            os.killpg(process.pid, signal.SIGKILL)
             process.wait(timeout=15)
 
 
@@ -207,8 +214,12 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
     out = tmp_path / "study"
     processes: list[subprocess.Popen] = []
     try:
+        # The scheduler as the README starts it: plain `dask scheduler`, here
+        # outside the checkout and without it on the path (loopback, a free
+        # port, its address in a file for the test).
         processes.append(_start([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                 "--scheduler-file", str(scheduler_file)], tmp_path / "scheduler.log"))
+                                 "--scheduler-file", str(scheduler_file)], tmp_path / "scheduler.log",
+                                with_checkout=False, cwd=tmp_path))
         deadline = time.monotonic() + 60
         while not scheduler_file.exists():
             assert time.monotonic() < deadline, (tmp_path / "scheduler.log").read_text()
@@ -218,8 +229,9 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
         assert address.startswith("tcp://127.0.0.1:")
         workers = []
         for name in ("w1", "w2"):
-            worker = _start([dask, "worker", address, "--name", name, "--nthreads", "1", "--no-nanny",
-                             "--no-dashboard", "--host", "127.0.0.1"], tmp_path / f"{name}.log")
+            # The README's worker (with its nanny), named and on loopback.
+            worker = _start([dask, "worker", address, "--nthreads", "1", "--name", name, "--no-dashboard",
+                             "--host", "127.0.0.1"], tmp_path / f"{name}.log")
             processes.append(worker)
             workers.append(worker)
         from dask.distributed import Client
@@ -227,6 +239,7 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
         with Client(address, timeout=60) as observer:
             observer.wait_for_workers(2, timeout=60)
             w1 = next(a for a, w in observer.scheduler_info()["workers"].items() if w["name"] == "w1")
+            pid_of = observer.run(os.getpid)  # the worker processes (under their nannies)
             study = _start([sys.executable, "-m", "study.robustness", *TINY, "--runs-per-task", "4", "--out",
                             str(out), "--scheduler", address], tmp_path / "study.log")
             processes.append(study)
@@ -238,7 +251,7 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
                 time.sleep(0.05)
             in_progress = observer.processing([w1])[w1]
             done_before_kill = len(list((out / "parts").glob("*.parquet")))
-            os.kill(workers[0].pid, signal.SIGKILL)
+            os.killpg(workers[0].pid, signal.SIGKILL)  # the worker and its nanny: no restart
             workers[0].wait(timeout=15)
             assert study.wait(timeout=300) == 0, (tmp_path / "study.log").read_text()[-3000:]
     finally:
@@ -251,8 +264,10 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
     expected = {r.run_id for t in tasks for r in t.runs}
     assert len(table) == len(expected) and set(table["run_id"]) == expected, "a run is missing or duplicated"
     pids = {w.split(":")[-1] for w in table["worker"]}
-    assert str(workers[0].pid) in pids and str(workers[1].pid) in pids, pids
-    survivor_runs = int((table["worker"].str.endswith(f":{workers[1].pid}")).sum())
+    killed, survivor = (pid_of[a] for a in (w1, next(a for a in pid_of if a != w1)))
+    assert {str(killed), str(survivor)} <= pids, (pids, pid_of)
+    assert set(table["master"]) == {"native"}, "the workers ran the Python master: is flexjoint_batch installed?"
+    survivor_runs = int((table["worker"].str.endswith(f":{survivor}")).sum())
     print(f"killed w1 after {done_before_kill} of {len(tasks)} tasks, while it had {list(in_progress)}; "
           f"w2 ran {survivor_runs} of {len(table)} runs")
     # And the same runs as in one process (here: one of its tasks).

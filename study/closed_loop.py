@@ -380,7 +380,9 @@ class ClosedLoop:
             )
         return self._grids[key]
 
-    def run(self, scenario: Scenario) -> LoopRun:
+    def run(self, scenario: Scenario, copy: bool = True) -> LoopRun:
+        """The run's series, copies; with copy=False views into the loop's
+        log, valid until its next run (for metrics computed at once)."""
         if scenario.controller != self.controller_fmu:
             raise ValueError(f"this loop runs {self.controller_fmu}, not {scenario.controller}")
         if self.runs:
@@ -437,7 +439,9 @@ class ClosedLoop:
             for c in self._components:
                 c.slave.terminate()
         rows = log[: last + 1]
-        series = {name: rows[:, self._col[name]].copy() for name in ["time", *STATE, *REFERENCE, *self._outputs]}
+        series = {name: rows[:, self._col[name]] for name in ["time", *STATE, *REFERENCE, *self._outputs]}
         if disturbance is not None:
-            series["tau_ext"] = rows[:, -1].copy()
+            series["tau_ext"] = rows[:, -1]
+        if copy:
+            series = {name: values.copy() for name, values in series.items()}
         return LoopRun(series, status, failed_at)

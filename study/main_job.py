@@ -1,5 +1,6 @@
 """The project's main job: co-simulate the paper's two cases for the three
-controllers through the FMUs (fmpy as master, 1 ms communication step),
+controllers through the FMUs (the master of study/closed_loop.py, natively
+where crates/batch-master is built: study/native_master.py; 1 ms communication step),
 sweep the controller sample period, and write results/:
 
 - <case>_<controller>.csv: the time series of each run;
@@ -18,7 +19,8 @@ from __future__ import annotations
 import time
 
 from study.cases import CASES, COMMUNICATION_STEP, CONTROLLERS, scenario
-from study.closed_loop import run, start_value
+from study.closed_loop import start_value
+from study.native_master import NativeClosedLoop, loop_class, run_series
 from study.figures import regulation_figure, sweep_figure, tracking_figure
 from study.metrics import BAND, regulation_metrics, tracking_metrics
 from study.output import RESULTS, markdown_table, number, read_csv, write_csv, write_json
@@ -51,7 +53,7 @@ def simulate_cases() -> dict[str, dict[str, dict]]:
         series[case_name] = {}
         for key, controller in CONTROLLERS.items():
             path = RESULTS / f"{case_name}_{key}.csv"
-            write_csv(path, run(scenario(case, controller)))
+            write_csv(path, run_series(scenario(case, controller)))
             series[case_name][key] = read_csv(path)
     return series
 
@@ -94,8 +96,9 @@ def metrics_markdown(metrics: dict, comparison: str) -> str:
     return "\n".join([
         "# Closed-loop metrics",
         "",
-        "FMUs FlexibleJoint, Reference and each controller co-simulated with fmpy as master "
-        f"(study/closed_loop.py), communication step {1e3 * COMMUNICATION_STEP:g} ms, controllers at their "
+        "FMUs FlexibleJoint, Reference and each controller co-simulated by the master of study/closed_loop.py "
+        f"({'native, crates/batch-master' if loop_class() is NativeClosedLoop else 'through fmpy'}; the same "
+        f"series bit for bit), communication step {1e3 * COMMUNICATION_STEP:g} ms, controllers at their "
         "defaults: torque limit 10 N.m, Ts = 0 (the law is evaluated at every communication point and held over "
         "the step, the same as Ts = 1 ms), SMC boundary layer Phi = 1. Computed from the CSV files "
         "results/<case>_<controller>.csv by study/metrics.py.",

@@ -8,7 +8,7 @@ Gamma Ts / Phi < 2, i.e. Phi > Gamma Ts / 2.
 from __future__ import annotations
 
 from study.cases import CASES, COMMUNICATION_STEP, CONTROLLERS, scenario
-from study.closed_loop import run
+from study.native_master import run_series
 from study.metrics import (CHATTER_THRESHOLD, chatter_amplitude, chatter_rate, is_chattering, peak_abs,
                            settling_time, total_variation)
 from study.output import markdown_table, number
@@ -35,11 +35,11 @@ def run_sweep(gamma: float) -> list[dict]:
     case = CASES["regulation"]
     entries = []
     for ts in SAMPLE_PERIODS + SYNERGETIC_EXTRA_PERIODS:
-        series = run(scenario(case, CONTROLLERS["synergetic_paper"], Ts=ts))
+        series = run_series(scenario(case, CONTROLLERS["synergetic_paper"], Ts=ts))
         entries.append(_entry("synergetic_paper", None, ts, series, gamma))
     for phi in BOUNDARY_LAYERS:
         for ts in SAMPLE_PERIODS:
-            series = run(scenario(case, CONTROLLERS["smc"], Ts=ts, Phi=phi))
+            series = run_series(scenario(case, CONTROLLERS["smc"], Ts=ts, Phi=phi))
             entries.append(_entry("smc", phi, ts, series, gamma))
     return entries
 

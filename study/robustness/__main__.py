@@ -8,14 +8,19 @@ Results stream to <out>/parts/*.parquet, one file per task as it finishes;
 running the same command again runs only what is missing. The report is
 results/robustness.md with figures results/robustness_*.png.
 
-Workers of an external cluster import this repository's `study` package and
-load the FMUs from its dist/: start each in a checkout with the FMUs built,
-`PYTHONPATH=<checkout> dask worker tcp://HOST:PORT --nthreads 1`.
+On an external cluster, the scheduler needs nothing of this project (the
+tasks reach it as the standard library's pickle.loads and bytes:
+runner.remote_task): `dask scheduler` from any environment with the same
+dask and distributed. The workers import this repository's `study` package
+and load the FMUs from its dist/ (and the native master from its .venv):
+start each from a checkout where scripts/build-fmus and scripts/setup-python
+have run, `PYTHONPATH=<checkout> <checkout>/.venv/bin/dask worker tcp://HOST:PORT --nthreads 1`.
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import pickle
 import shutil
 import sys
 import time
@@ -25,7 +30,7 @@ from pathlib import Path
 from study.closed_loop import REPO
 from study.robustness import store
 from study.robustness.design import DEFAULT_SEED, SIZES, Size, build_design, design_digest
-from study.robustness.runner import run_task
+from study.robustness.runner import remote_task, run_task
 
 
 def parse_arguments(argv=None) -> argparse.Namespace:
@@ -76,8 +81,8 @@ def run_on_dask(tasks, out: Path, arguments) -> None:
     try:
         print(f"Dask scheduler {client.scheduler.address}; dashboard {client.dashboard_link}", flush=True)
         nonce = uuid.uuid4().hex[:8]  # a fresh key per submission: a long-lived scheduler may remember old ones
-        futures = {client.submit(run_task, task, key=f"robustness-{task.task_id}-{nonce}", pure=False): task
-                   for task in tasks}
+        futures = {client.submit(pickle.loads, remote_task(task), key=f"robustness-{task.task_id}-{nonce}",
+                                 pure=False): task for task in tasks}
         total = sum(len(t.runs) for t in tasks)
         with tqdm(total=total, unit="run", desc="robustness", mininterval=1.0, file=sys.stdout) as bar:
             for future in as_completed(futures):

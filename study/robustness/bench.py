@@ -7,7 +7,10 @@ three FMUs):
 
 1. one run through fmpy's FMU2Slave API (`study.closed_loop.run`) against
    one through `ClosedLoop` (fmpy's loaded library, prebuilt ctypes
-   arguments, instances reused with fmi2Reset), in one process;
+   arguments, instances reused with fmi2Reset) and one through the native
+   master (`study.native_master.NativeClosedLoop`, crates/batch-master), in
+   one process, with the FMU-only floor: the native master's step loop alone
+   (the FMUs' work and the calls into them, timed inside the master);
 2. where a `ClosedLoop` run's time goes: each FMI call of the step loop timed
    alone 10,000 times with the loop's own arguments, the run's fixed part
    (fmi2Reset, parameters, initialization: a 0 s run) and the metrics;
@@ -15,7 +18,10 @@ three FMUs):
    SSP files (creating the execution, then 10,000 steps);
 4. runs per minute on a Dask LocalCluster of 1 and of 2 worker processes
    (one thread each), from submission to the last result, after a warm-up
-   task per worker.
+   task per worker, with each master;
+5. the full study (`python -m study.robustness --full`, 23,844 runs) on a
+   LocalCluster of 2 workers with the native master, from start to the
+   last part written (`--no-full-study` skips it).
 
 Nothing asserts a time: the figures are printed and written to the file.
 The machine's load average is printed with them: other processes on the
@@ -35,9 +41,13 @@ from study.cases import CONTROLLERS
 from ctypes import c_double, c_int, c_size_t, c_void_p
 
 from study.closed_loop import REPO, ClosedLoop, initialize, run
+from study.native_master import NativeClosedLoop, available
 from study.output import markdown_table
 from study.robustness.design import RunSpec, Task, lhs_deviations
-from study.robustness.runner import metrics_of, run_task, scenario_of, torque_limit
+from study.robustness.runner import metrics_of, run_one, run_task, scenario_of, torque_limit
+
+GOAL_RUNS_PER_MIN_PER_CORE = 10_000  # ten-second regulation runs (issue 24)
+GOAL_FULL_STUDY_S = 300.0  # the full study on 2 cores
 
 
 def regulation_specs(controller: str, n: int, seed: int = 1) -> list[RunSpec]:
@@ -45,12 +55,15 @@ def regulation_specs(controller: str, n: int, seed: int = 1) -> list[RunSpec]:
                     tuple(float(v) for v in row)) for i, row in enumerate(lhs_deviations(n, seed))]
 
 
-def per_run_seconds(function, repeats: int) -> list[float]:
+def per_run_seconds(function, repeats: int, clock=time.perf_counter) -> list[float]:
+    """Each call's time by `clock`: wall time, or time.thread_time, the CPU
+    time this thread got (what a run costs a core, less sensitive to the
+    other processes on the machine than the wall time)."""
     times = []
     for _ in range(repeats):
-        started = time.perf_counter()
+        started = clock()
         function()
-        times.append(time.perf_counter() - started)
+        times.append(clock() - started)
     return times
 
 
@@ -63,9 +76,30 @@ def master_comparison(runs: int) -> list[dict]:
             loop.run(scenario_of(specs[0]))  # builds the loop's pointer tables once
             index = iter(range(10**9))
             fast = per_run_seconds(lambda: loop.run(scenario_of(specs[next(index) % runs])), runs)
-        rows.append({"controller": key, "fmpy_api_run_s": statistics.median(fmpy_api),
-                     "closed_loop_run_s": statistics.median(fast),
-                     "closed_loop_runs_per_s": 1.0 / statistics.median(fast)})
+            fast_cpu = per_run_seconds(lambda: loop.run(scenario_of(specs[next(index) % runs])), runs // 4 or 1,
+                                       time.thread_time)
+        row = {"closed_loop_run_cpu_s": statistics.median(fast_cpu), "controller": key, "fmpy_api_run_s": statistics.median(fmpy_api),
+               "closed_loop_run_s": statistics.median(fast), "closed_loop_runs_per_s": 1.0 / statistics.median(fast)}
+        if available():
+            many = 10 * runs  # a native run is short: more of them for a steady median
+            with NativeClosedLoop(controller.fmu) as native:
+                native.run(scenario_of(specs[0]))
+                floors, floors_cpu = [], []
+
+                def native_run(i=iter(range(10**9))):
+                    native.run(scenario_of(specs[next(i) % runs]))
+                    floors.append(native.loop_seconds)
+                    floors_cpu.append(native.loop_cpu_seconds)
+
+                native_s = per_run_seconds(native_run, many)
+            # What a study's run costs natively: the run, its metrics, its row.
+            with_metrics = per_run_seconds(lambda i=iter(range(10**9)): run_one(specs[next(i) % runs]), many)
+            study_cpu = per_run_seconds(lambda i=iter(range(10**9)): run_one(specs[next(i) % runs]), many,
+                                        time.thread_time)
+            row.update(native_run_s=statistics.median(native_s), native_floor_s=statistics.median(floors), native_floor_cpu_s=statistics.median(floors_cpu),
+                       native_study_run_s=statistics.median(with_metrics),
+                       native_study_run_cpu_s=statistics.median(study_cpu))
+        rows.append(row)
     return rows
 
 
@@ -172,8 +206,12 @@ def other_hosts() -> list[dict]:
     return rows
 
 
-def dask_scaling(runs: int, runs_per_task: int = 10) -> list[dict]:
+def dask_scaling(runs: int, runs_per_task: int, master: str) -> list[dict]:
+    """Runs per minute on 1 and 2 workers with `master` ("python" or
+    "native": FLEXJOINT_MASTER, which the worker processes inherit)."""
     from dask.distributed import Client, LocalCluster, wait
+
+    os.environ["FLEXJOINT_MASTER"] = master
 
     key = "synergetic_paper"
     specs = regulation_specs(key, runs, seed=2)
@@ -192,9 +230,33 @@ def dask_scaling(runs: int, runs_per_task: int = 10) -> list[dict]:
             results = client.gather(futures)
             elapsed = time.perf_counter() - started
             inside = sum(sum(r["wall_s"]) for r in results)
-        rows.append({"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed,
+        if {m for r in results for m in r["master"]} != {master}:
+            raise RuntimeError(f"the workers did not all run the {master} master")
+        rows.append({"master": master, "workers": workers, "runs": runs, "elapsed_s": elapsed,
+                     "runs_per_min": 60 * runs / elapsed,
                      "runs_per_s_per_worker": runs / elapsed / workers, "mean_run_in_worker_s": inside / runs})
+    os.environ.pop("FLEXJOINT_MASTER")
     return rows
+
+
+def full_study(workers: int = 2) -> dict:
+    """The full study with the native master on a LocalCluster, into a
+    temporary folder, timed from the first task submitted to the last part
+    written (the design's construction and the report are left out)."""
+    import tempfile
+
+    from study.robustness import __main__ as study
+
+    os.environ["FLEXJOINT_MASTER"] = "native"  # no silent fallback to the Python master
+    with tempfile.TemporaryDirectory(prefix="robustness-full-") as out:
+        started = time.perf_counter()
+        status = study.main(["--full", "--no-report", "--workers", str(workers), "--out", out])
+        elapsed = time.perf_counter() - started
+        os.environ.pop("FLEXJOINT_MASTER")
+        runs = len(study.store.read_all(Path(out), study.build_design(study.SIZES["full"])))
+    if status != 0:
+        raise RuntimeError(f"the full study failed (status {status})")
+    return {"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed}
 
 
 def main(argv=None) -> int:
@@ -202,26 +264,82 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, default=40, help="runs per controller (serial), x 4 for the Dask figure")
     parser.add_argument("--out", type=Path, default=REPO / "results" / "robustness_bench.md")
     parser.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    parser.add_argument("--no-full-study", action="store_true", help="skip the full study's timing")
     arguments = parser.parse_args(argv)
+    if not available():
+        raise SystemExit("the native master (flexjoint_batch) is not installed: run scripts/setup-python")
     load_before = os.getloadavg()
     masters = master_comparison(arguments.runs)
     split = time_split()
     hosts = other_hosts()
-    scaling = dask_scaling(4 * arguments.runs)
+    scaling = dask_scaling(4 * arguments.runs, 10, "python")
+    load_python_dask = os.getloadavg()
+    native_scaling = dask_scaling(25 * arguments.runs, 40, "native")
+    load_native_dask = os.getloadavg()
+    full = None if arguments.no_full_study else full_study()
     load_after = os.getloadavg()
     report = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
                           "python": platform.python_version(), "load_average_before": load_before,
                           "load_average_after": load_after},
-              "masters": masters, "split": split, "other_hosts": hosts, "dask": scaling}
+              "masters": masters, "split": split, "other_hosts": hosts, "dask": scaling,
+              "dask_native": native_scaling, "full_study": full,
+              "load_average_after_python_dask": load_python_dask, "load_average_after_native_dask": load_native_dask}
     us = 1e6
     one, two = scaling
+    native_one, native_two = native_scaling
+
+    def per_min(seconds: float) -> str:
+        return f"{60 / seconds:,.0f}"
+
+    def verdict(met: bool) -> str:
+        return "met" if met else "missed"
+
+    best_native_per_core = max(60 / r["native_study_run_s"] for r in masters)
+    best_native_cpu = max(60 / r["native_study_run_cpu_s"] for r in masters)
     lines = [
         "# Throughput of the robustness study's runs",
         "",
         f"`python -m study.robustness.bench --runs {arguments.runs}` on {os.cpu_count()} cores "
         f"({report['machine']['processor']}, Python {report['machine']['python']}); load average "
-        f"{load_before[0]:.1f} before and {load_after[0]:.1f} after (other processes share the cores). "
+        f"{load_before[0]:.1f} before and {load_after[0]:.1f} after (other processes share the cores: every "
+        "figure here is slower than on an idle machine). "
         "The 10 s regulation case: 10,000 communication steps of three FMUs.",
+        "",
+        "## The native master against the goals (issue 24)",
+        "",
+        "Runs per minute on one core, each from the median time of a run in one process: the native master "
+        "(crates/batch-master: the Python master's calls, in Rust, over the same FMU binaries), the Python "
+        "master `ClosedLoop` (ctypes), and the FMU-only floor (the native master's 10,000-step loop alone, timed "
+        "inside it: the FMUs' work and the calls into them, without reset, initialization, the series' hand-over "
+        "or the metrics). \"Study run\" is a whole run of the study: scenario, run, metrics, row.",
+        "",
+        markdown_table(["controller", "FMU-only floor [runs/min]", "floor, CPU time", "native run [runs/min]",
+                        "native study run [runs/min]", "native study run, CPU time [runs/min]",
+                        "Python master [runs/min]", "Python master, CPU time [runs/min]", "native / Python"],
+                       [[r["controller"], per_min(r["native_floor_s"]), per_min(r["native_floor_cpu_s"]),
+                         per_min(r["native_run_s"]),
+                         per_min(r["native_study_run_s"]), per_min(r["native_study_run_cpu_s"]),
+                         per_min(r["closed_loop_run_s"]), per_min(r["closed_loop_run_cpu_s"]),
+                         f"{r['closed_loop_run_s'] / r['native_run_s']:.1f}x"] for r in masters]),
+        "The CPU-time columns count only the time the measuring thread ran (time.thread_time): what a run costs a "
+        "core, less inflated than the wall time by the other processes that share the cores.",
+        "",
+        f"- Goal: at least {GOAL_RUNS_PER_MIN_PER_CORE:,} ten-second regulation runs per minute per core: "
+        f"{verdict(best_native_per_core >= GOAL_RUNS_PER_MIN_PER_CORE)} in wall time in one process "
+        f"({min(60 / r['native_study_run_s'] for r in masters):,.0f} to {best_native_per_core:,.0f} study runs/min), "
+        f"{verdict(best_native_cpu >= GOAL_RUNS_PER_MIN_PER_CORE)} in CPU time "
+        f"({min(60 / r['native_study_run_cpu_s'] for r in masters):,.0f} to {best_native_cpu:,.0f}); "
+        f"on a LocalCluster {native_one['runs_per_min']:,.0f} runs/min with 1 worker "
+        f"({verdict(native_one['runs_per_min'] >= GOAL_RUNS_PER_MIN_PER_CORE)}) and "
+        f"{native_two['runs_per_min']:,.0f} with 2 (load average {load_native_dask[0]:.1f} after these).",
+    ]
+    if full is not None:
+        lines.append(
+            f"- Goal: the full study ({full['runs']:,} runs, half of them 20 s tracking runs) in under "
+            f"{GOAL_FULL_STUDY_S / 60:.0f} minutes on 2 cores: {full['elapsed_s']:.0f} s on a LocalCluster of "
+            f"{full['workers']} workers, {full['runs_per_min']:,.0f} runs/min "
+            f"({verdict(full['elapsed_s'] < GOAL_FULL_STUDY_S)}; load average {load_after[0]:.1f} after it).")
+    lines += [
         "",
         "## One process",
         "",
@@ -252,11 +370,15 @@ def main(argv=None) -> int:
                         if "error" not in r else [r["host"], r["error"], "-"] for r in hosts]),
         "## Dask LocalCluster",
         "",
-        markdown_table(["workers", "runs", "wall time [s]", "runs/min", "runs/s per worker",
+        markdown_table(["master", "workers", "runs", "wall time [s]", "runs/min", "runs/s per worker",
                         "mean run inside the worker [s]"],
-                       [[str(r["workers"]), str(r["runs"]), f"{r['elapsed_s']:.2f}", f"{r['runs_per_min']:.0f}",
-                         f"{r['runs_per_s_per_worker']:.1f}", f"{r['mean_run_in_worker_s']:.4f}"] for r in scaling]),
-        f"Scaling from 1 to 2 workers: {two['runs_per_min'] / one['runs_per_min']:.2f}x.",
+                       [[r["master"], str(r["workers"]), str(r["runs"]), f"{r['elapsed_s']:.2f}",
+                         f"{r['runs_per_min']:.0f}", f"{r['runs_per_s_per_worker']:.1f}",
+                         f"{r['mean_run_in_worker_s']:.4f}"] for r in [*scaling, *native_scaling]]),
+        f"Scaling from 1 to 2 workers: {two['runs_per_min'] / one['runs_per_min']:.2f}x (Python master, load "
+        f"average {load_python_dask[0]:.1f} after), {native_two['runs_per_min'] / native_one['runs_per_min']:.2f}x "
+        "(native; the client and the scheduler share the 2 cores with the workers, and a native run is short "
+        "beside Dask's cost per task).",
         "",
     ]
     arguments.out.parent.mkdir(parents=True, exist_ok=True)

@@ -1,19 +1,22 @@
 """One run of the design and one task of runs, as a Dask worker executes them.
 
-A worker process keeps one `study.closed_loop.ClosedLoop` per controller FMU
-(per thread) for all its tasks: the FMUs are extracted and instantiated
-once, and every run after the first starts with fmi2Reset (the runs of a
-task differ in parameters, and the plant's initial state is set before
-initialization, so a reset, not a restored FMU state, starts each run;
-the reset and the initialization cost about 0.05 ms of a run's 50 ms). A run that fails (fmi2Discard from a
-diverging plant, a refused parameter, any exception) is a row with its
-outcome, never an exception out of the task.
+A worker process keeps one master per controller FMU (per thread) for all
+its tasks: the native one (`study.native_master.NativeClosedLoop`) where it
+is installed, else the Python `study.closed_loop.ClosedLoop`, the reference
+(each row names its master). The FMUs are extracted and instantiated once,
+and every run after the first starts with fmi2Reset (the runs of a task
+differ in parameters, and the plant's initial state is set before
+initialization, so a reset, not a restored FMU state, starts each run; the
+reset and the initialization cost about 0.05 ms). A run that fails
+(fmi2Discard from a diverging plant, a refused parameter, any exception) is
+a row with its outcome, never an exception out of the task.
 """
 from __future__ import annotations
 
 import atexit
 import math
 import os
+import pickle
 import socket
 import threading
 import time
@@ -24,6 +27,7 @@ import numpy as np
 
 from study.cases import CASES, CONTROLLERS, scenario
 from study.closed_loop import ClosedLoop, Scenario, start_value
+from study.native_master import NativeClosedLoop, loop_class
 from study.metrics import BAND, largest_error_after, peak_abs, saturated_time, settling_time, total_variation
 from study.robustness.design import DISTURBANCES, MISMATCHED, RunSpec, Task
 
@@ -88,7 +92,7 @@ FAILED = {"settled": False, "settling_time_s": math.nan, "steady_error_rad": mat
 
 
 _local = threading.local()
-_every_loop: list[ClosedLoop] = []  # to free the instances and remove their folders at exit
+_every_loop: list[ClosedLoop | NativeClosedLoop] = []  # to free the instances and remove their folders at exit
 _every_loop_lock = threading.Lock()
 
 
@@ -120,22 +124,22 @@ def _unpack_root(controller_fmu: str) -> Path | None:
     return root
 
 
-def loop_for(controller_fmu: str) -> ClosedLoop:
-    """This thread's ClosedLoop of the controller, made on first use and kept
+def loop_for(controller_fmu: str) -> ClosedLoop | NativeClosedLoop:
+    """This thread's master (`loop_class()`) of the controller, made on first use and kept
     for every later run and task of the thread (one extraction and one
     instantiation per worker thread and controller)."""
     loops = getattr(_local, "loops", None)
     if loops is None:
         loops = _local.loops = {}
     if controller_fmu not in loops:
-        loops[controller_fmu] = ClosedLoop(controller_fmu, _unpack_root(controller_fmu))
+        loops[controller_fmu] = loop_class()(controller_fmu, _unpack_root(controller_fmu))
         with _every_loop_lock:
             _every_loop.append(loops[controller_fmu])
     return loops[controller_fmu]
 
 
 def discard_loop(controller_fmu: str) -> None:
-    """Drops this thread's ClosedLoop (after an exception left it in doubt)."""
+    """Drops this thread's master (after an exception left it in doubt)."""
     loop = getattr(_local, "loops", {}).pop(controller_fmu, None)
     if loop is not None:
         with _every_loop_lock:
@@ -156,8 +160,11 @@ def run_one(spec: RunSpec) -> dict:
         **{f"delta_{name}": delta for name, delta in zip(MISMATCHED, spec.mismatch)},
     }
     started = time.perf_counter()
+    row["master"] = "none"
     try:
-        result = loop_for(fmu).run(scenario_of(spec))
+        loop = loop_for(fmu)
+        row["master"] = "native" if isinstance(loop, NativeClosedLoop) else "python"
+        result = loop.run(scenario_of(spec), copy=False)  # the metrics only: no copy of the series
         if result.completed:
             row.update(outcome="completed", failed_at_s=math.nan, **metrics_of(result.series, torque_limit(fmu)))
         else:
@@ -174,3 +181,24 @@ def run_task(task: Task) -> dict[str, list]:
     """Every run of the task, as columns (what pyarrow.Table.from_pydict takes)."""
     rows = [run_one(spec) for spec in task.runs]
     return {name: [row[name] for row in rows] for name in rows[0]}
+
+
+class _Call:
+    """`function(*args)`, made when unpickled (pickle's __reduce__)."""
+
+    def __init__(self, function, *args):
+        self.function, self.args = function, args
+
+    def __reduce__(self):
+        return self.function, self.args
+
+
+def remote_task(task: Task) -> bytes:
+    """The task as a Dask cluster is given it: `client.submit(pickle.loads,
+    remote_task(task))` makes the worker run `run_task(task)`. Dask's
+    scheduler unpickles every task it receives, function and arguments, and
+    importing their modules there would need this checkout on the scheduler's
+    path too; wrapped so, it sees only the standard library's pickle.loads and
+    bytes, so a `dask scheduler` started anywhere, the ordinary way, serves
+    the study (only the workers import `study`)."""
+    return pickle.dumps(_Call(run_task, task))
