@@ -118,7 +118,7 @@ def test_a_failing_run_is_reported_the_same_way_by_both(monkeypatch):
         runner.discard_loop(fmu)
         columns = runner.run_task(task)
         assert set(columns["master"]) == {master}
-        tables[master] = {k: v for k, v in columns.items() if k not in ("wall_s", "worker", "master")}
+        tables[master] = {k: v for k, v in columns.items() if k not in ("wall_s", "cpu_s", "worker", "master")}
     runner.discard_loop(fmu)
     python_rows, native_rows = tables["python"], tables["native"]
     assert python_rows["outcome"][3].startswith("exception: FMICallException")

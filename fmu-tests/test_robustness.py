@@ -54,7 +54,7 @@ def tiny_design(runs_per_task: int = 6):
 def table_of(folder: Path):
     """The study's table in the design's order, without the columns that
     differ from run to run (each run's wall time, the worker's name)."""
-    return read_all(folder, tiny_design()).to_pandas().drop(columns=["wall_s", "worker"])
+    return read_all(folder, tiny_design()).to_pandas().drop(columns=["wall_s", "cpu_s", "worker"])
 
 
 # ---------------------------------------------------------------------------

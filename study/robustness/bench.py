@@ -256,7 +256,8 @@ def full_study(workers: int = 2) -> dict:
         runs = len(study.store.read_all(Path(out), study.build_design(study.SIZES["full"])))
     if status != 0:
         raise RuntimeError(f"the full study failed (status {status})")
-    return {"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed}
+    return {"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed,
+            "runs_cpu_s": cpu}
 
 
 def main(argv=None) -> int:
@@ -338,7 +339,9 @@ def main(argv=None) -> int:
             f"- Goal: the full study ({full['runs']:,} runs, half of them 20 s tracking runs) in under "
             f"{GOAL_FULL_STUDY_S / 60:.0f} minutes on 2 cores: {full['elapsed_s']:.0f} s on a LocalCluster of "
             f"{full['workers']} workers, {full['runs_per_min']:,.0f} runs/min "
-            f"({verdict(full['elapsed_s'] < GOAL_FULL_STUDY_S)}; load average {load_after[0]:.1f} after it).")
+            f"({verdict(full['elapsed_s'] < GOAL_FULL_STUDY_S)}; load average {load_after[0]:.1f} after it). The runs "
+            f"themselves took {full['runs_cpu_s']:.0f} s of CPU time in all, {full['runs_cpu_s'] / full['workers']:.0f} s "
+            f"per worker: the study's floor on {full['workers']} cores of its own, Dask's cost per task aside.")
     lines += [
         "",
         "## One process",

@@ -159,7 +159,7 @@ def run_one(spec: RunSpec) -> dict:
         "disturbance": spec.disturbance, "Ts_s": spec.Ts, "sample": spec.sample,
         **{f"delta_{name}": delta for name, delta in zip(MISMATCHED, spec.mismatch)},
     }
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.thread_time()
     row["master"] = "none"
     try:
         loop = loop_for(fmu)
@@ -173,6 +173,7 @@ def run_one(spec: RunSpec) -> dict:
         discard_loop(fmu)
         row.update(outcome=f"exception: {type(exception).__name__}: {exception}"[:300], failed_at_s=math.nan, **FAILED)
     row["wall_s"] = time.perf_counter() - started
+    row["cpu_s"] = time.thread_time() - started_cpu  # the core's time it took, whatever else runs on the machine
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
 
