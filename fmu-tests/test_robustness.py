@@ -240,8 +240,11 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
             observer.wait_for_workers(2, timeout=60)
             w1 = next(a for a, w in observer.scheduler_info()["workers"].items() if w["name"] == "w1")
             pid_of = observer.run(os.getpid)  # the worker processes (under their nannies)
-            study = _start([sys.executable, "-m", "study.robustness", *TINY, "--runs-per-task", "4", "--out",
-                            str(out), "--scheduler", address], tmp_path / "study.log")
+            # More Monte Carlo samples than TINY: native runs are short, and the
+            # kill needs the study still running after a few tasks.
+            study = _start([sys.executable, "-m", "study.robustness", *TINY, "--lhs-samples", "8",
+                            "--runs-per-task", "4", "--out", str(out), "--scheduler", address],
+                           tmp_path / "study.log")
             processes.append(study)
             # Kill w1 once a few tasks are done and while it runs one.
             deadline = time.monotonic() + 120
@@ -258,14 +261,16 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
         for process in reversed(processes):
             _stop(process)
 
-    tasks = tiny_design(runs_per_task=4)
+    tasks = build_design(Size(8, 2, 4), cases=["regulation"])
     assert done_before_kill < len(tasks), "the kill came after the end: nothing was tested"
     table = pq.read_table(out / "parts").to_pandas()
     expected = {r.run_id for t in tasks for r in t.runs}
     assert len(table) == len(expected) and set(table["run_id"]) == expected, "a run is missing or duplicated"
     pids = {w.split(":")[-1] for w in table["worker"]}
     killed, survivor = (pid_of[a] for a in (w1, next(a for a in pid_of if a != w1)))
-    assert {str(killed), str(survivor)} <= pids, (pids, pid_of)
+    # The killed worker's rows are there only if the client fetched them
+    # before the kill (else its tasks ran again on the survivor).
+    assert str(survivor) in pids and pids <= {str(killed), str(survivor)}, (pids, pid_of)
     assert set(table["master"]) == {"native"}, "the workers ran the Python master: is flexjoint_batch installed?"
     survivor_runs = int((table["worker"].str.endswith(f":{survivor}")).sum())
     print(f"killed w1 after {done_before_kill} of {len(tasks)} tasks, while it had {list(in_progress)}; "
