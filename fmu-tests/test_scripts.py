@@ -81,7 +81,7 @@ def calls(log: Path) -> list[str]:
     return log.read_text().splitlines() if log.exists() else []
 
 
-@pytest.mark.parametrize("command", ["scripts/test", "scripts/main-job"])
+@pytest.mark.parametrize("command", ["scripts/test", "scripts/main-job", "scripts/arm"])
 def test_without_root_the_commands_name_the_missing_packages_and_stop_at_once(tmp_path, command):
     packages = listed_packages()
     missing = [packages[0], packages[-1]]

@@ -1,0 +1,175 @@
+"""The project's controller and Reference FMUs closing loops around MuJoCo
+models (study/mujoco_models.py) through study/mujoco_coupling.py: the
+paper's single flexible-joint link, and the two-link arm under decentralized
+control (one Reference and one controller instance per joint).
+
+Each joint's rotor is a `MujocoRotor` (a MuJoCo hinge, spring tendon and
+motor of the model). The coupling is written so that a joint's rotor can
+instead be a drive FMU (inputs tau, q1, dq1; outputs q2, dq2, tau_spring):
+see `joint_loop` and docs/LARGER_SYSTEMS.md, "Plugging in a drive FMU".
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+
+from study.cases import CONTROLLERS, Case
+from study.closed_loop import DIST, REFERENCE, STATE
+from study.mujoco_coupling import (ActuatorControl, Coupling, CouplingResult, FmuInstance, JointPosition,
+                                   JointVelocity, Port, SensorValue)
+from study.mujoco_models import LinkPlant, single_link_mjcf, arm_mjcf, ArmParameters, equivalent_single_links
+
+
+@dataclass(frozen=True)
+class MujocoRotor:
+    """A joint's rotor modelled in MuJoCo: its hinge `joint`, read through
+    the sensors <joint>_angle and <joint>_velocity, driven by `actuator`."""
+
+    joint: str
+    actuator: str
+
+
+@dataclass
+class JointLoop:
+    """One flexible joint under its own Reference and controller instance."""
+
+    name: str  # prefix of the instance names
+    link_joint: str  # the MuJoCo hinge of the link (q1)
+    rotor: MujocoRotor
+    controller: str  # key of study.cases.CONTROLLERS
+    model: LinkPlant  # the single link the controller assumes
+    reference: dict  # the Reference FMU's parameters
+    controller_parameters: dict = field(default_factory=dict)
+
+
+def controller_model_parameters(model: LinkPlant) -> dict:
+    """The controller FMUs' plant parameters for `model`."""
+    return {"m": model.m, "l": model.l, "g": model.g, "I": model.I, "J": model.J, "k": model.k}
+
+
+def joint_loop(loop: JointLoop) -> tuple[list[FmuInstance], list, list]:
+    """(instances, connections, probes) of one joint: the controller reads
+    the link's angle and velocity from the MuJoCo joint, the rotor's from
+    the rotor's sensors, and the Reference's xd..d4xd; its tau drives the
+    rotor's motor."""
+    controller = CONTROLLERS[loop.controller]
+    reference_name, controller_name = f"{loop.name}reference", f"{loop.name}controller"
+    instances = [
+        FmuInstance(reference_name, DIST / "Reference.fmu", loop.reference),
+        FmuInstance(controller_name, DIST / f"{controller.fmu}.fmu",
+                    {**controller.parameters, **controller_model_parameters(loop.model), **loop.controller_parameters}),
+    ]
+    q1, dq1, q2, dq2 = (Port(controller_name, name) for name in STATE)
+    connections = [
+        (JointPosition(loop.link_joint), q1),
+        (JointVelocity(loop.link_joint), dq1),
+        (SensorValue(f"{loop.rotor.joint}_angle"), q2),
+        (SensorValue(f"{loop.rotor.joint}_velocity"), dq2),
+        *[(Port(reference_name, name), Port(controller_name, name)) for name in REFERENCE],
+        (Port(controller_name, "tau"), ActuatorControl(loop.rotor.actuator)),
+    ]
+    return instances, connections, [Port(controller_name, "tau_cmd")]
+
+
+def coupling(model: mujoco.MjModel, loops: list[JointLoop], initial: dict | None = None, step: float = 1e-3) -> Coupling:
+    """The coupling of `model` with every joint loop; `initial` maps a
+    MuJoCo joint to its initial (qpos, qvel)."""
+    instances, connections, probes = [], [], []
+    for loop in loops:
+        i, c, p = joint_loop(loop)
+        instances += i
+        connections += c
+        probes += p
+    initial = initial or {}
+    return Coupling(model=model, instances=instances, connections=connections, step=step, probes=probes,
+                    initial_qpos={j: v[0] for j, v in initial.items()},
+                    initial_qvel={j: v[1] for j, v in initial.items()})
+
+
+def single_link_series(result: CouplingResult, prefix: str = "") -> dict:
+    """A joint loop's run under the names study.closed_loop.run uses (time,
+    q1, dq1, q2, dq2, xd..d4xd, tau, tau_cmd)."""
+    s = result.series
+    controller = f"{prefix}controller"
+    link, rotor = _joint_names(prefix)
+    return {
+        "time": s["time"],
+        "q1": s[f"{link}.qpos"], "dq1": s[f"{link}.qvel"],
+        "q2": s[f"sensor.{rotor}_angle"], "dq2": s[f"sensor.{rotor}_velocity"],
+        **{name: s[f"{prefix}reference.{name}"] for name in REFERENCE},
+        "tau": s[f"{controller}.tau"], "tau_cmd": s[f"{controller}.tau_cmd"],
+    }
+
+
+def _joint_names(prefix: str) -> tuple[str, str]:
+    index = prefix.rstrip("_").removeprefix("joint")
+    return (f"link{index}", f"rotor{index}") if index else ("link", "rotor")
+
+
+def single_link_model(plant: LinkPlant, timestep: float | None = None, integrator: str | None = None) -> mujoco.MjModel:
+    kwargs = {k: v for k, v in (("timestep", timestep), ("integrator", integrator)) if v is not None}
+    return mujoco.MjModel.from_xml_string(single_link_mjcf(plant, **kwargs))
+
+
+def run_single_link(plant: LinkPlant, case: Case, controller: str, timestep: float | None = None,
+                    integrator: str | None = None) -> dict:
+    """A paper case with one controller on the MuJoCo link, in
+    study.closed_loop.run's series names."""
+    x0 = case.x0
+    loop = JointLoop("", "link", MujocoRotor("rotor", "motor"), controller, plant, case.reference)
+    result = coupling(single_link_model(plant, timestep, integrator), [loop],
+                      initial={"link": (x0[0], x0[1]), "rotor": (x0[2], x0[3])}).run(case.stop_time)
+    return single_link_series(result)
+
+
+# ---------------------------------------------------------------------------
+# The two-link arm
+
+@dataclass(frozen=True)
+class Move:
+    """A point-to-point move of one joint (the Reference FMU's shape 2)."""
+
+    start: float
+    end: float
+    start_time: float = 0.5
+    duration: float = 2.0
+
+    def reference(self) -> dict:
+        return {"shape": 2, "start": self.start, "end": self.end, "start_time": self.start_time,
+                "duration": self.duration}
+
+
+# The arm's default task: from hanging straight down to q = (0.6, 0.9) rad.
+ARM_MOVES = (Move(0.0, 0.6), Move(0.0, 0.9))
+ARM_STOP_TIME = 8.0
+
+
+def arm_loops(arm: ArmParameters, plant: LinkPlant, controller: str, moves=ARM_MOVES,
+              controller_parameters: dict | None = None, q_star=None) -> list[JointLoop]:
+    """Each joint's loop, its controller given the joint's equivalent single
+    link at q_star (default: where the moves end)."""
+    models = equivalent_single_links(arm, plant, target(moves) if q_star is None else q_star)
+    return [JointLoop(f"joint{i}_", f"link{i}", MujocoRotor(f"rotor{i}", f"motor{i}"), controller, models[i - 1],
+                      moves[i - 1].reference(), dict(controller_parameters or {}))
+            for i in (1, 2)]
+
+
+def target(moves) -> tuple[float, ...]:
+    """The configuration where the moves end."""
+    return tuple(move.end for move in moves)
+
+
+def run_arm(arm: ArmParameters, plant: LinkPlant, controller: str, moves=ARM_MOVES, stop_time: float = ARM_STOP_TIME,
+            controller_parameters: dict | None = None,
+            q_star=None) -> tuple[list[dict], CouplingResult, mujoco.MjModel]:
+    """The arm's task under decentralized control: one series per joint (in
+    study.closed_loop.run's names), the raw result, and the model."""
+    model = mujoco.MjModel.from_xml_string(arm_mjcf(arm, plant))
+    initial = {}
+    for i, move in enumerate(moves, start=1):
+        initial[f"link{i}"] = (move.start, 0.0)
+        initial[f"rotor{i}"] = (move.start, 0.0)
+    loops = arm_loops(arm, plant, controller, moves, controller_parameters, q_star)
+    result = coupling(model, loops, initial).run(stop_time)
+    return [single_link_series(result, loop.name) for loop in loops], result, model
