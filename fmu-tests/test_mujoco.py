@@ -22,7 +22,7 @@ from study.closed_loop import run  # noqa: E402
 from study.metrics import BAND, settling_time  # noqa: E402
 from study.mujoco_coupling import (ActuatorControl, Coupling, FmuInstance, JointPosition, JointVelocity,  # noqa: E402
                                    MappingError, Port, SensorValue)
-from study.mujoco_loops import ARM_MOVES, run_arm, run_single_link  # noqa: E402
+from study.mujoco_loops import ARM_MOVES, DriveFmu, JointLoop, coupling, run_arm, run_single_link  # noqa: E402
 from study.mujoco_models import (ARM, SINGLE_LINK, ArmParameters, arm_mjcf, plant_parameters,  # noqa: E402
                                  single_link_mjcf)
 
@@ -177,3 +177,19 @@ def test_the_renderer_writes_images_whose_pixels_change_from_frame_to_frame(arm_
     assert len(np.unique(frames[0].reshape(-1, 3), axis=0)) > 10
     first, last = render_frames(model, result.qpos[[0, -1]], width=160, height=120)
     assert np.count_nonzero(np.any(first != last, axis=2)) > 50
+
+
+def test_a_joint_can_leave_its_rotor_to_a_drive_fmu():
+    # The models without a joint's rotor, spring and motor (for a drive FMU
+    # whose tau_spring acts on the link joint), and the drive's loop refused
+    # by name while its FMU file is not there.
+    plant = plant_parameters()
+    rigid = mujoco.MjModel.from_xml_string(single_link_mjcf(plant, external_rotor=True))
+    assert (rigid.njnt, rigid.nu, rigid.ntendon) == (1, 0, 0)
+    arm = mujoco.MjModel.from_xml_string(arm_mjcf(ArmParameters(), plant, external_rotors=frozenset({2})))
+    assert [arm.joint(i).name for i in range(arm.njnt)] == ["link1", "link2", "rotor1"] and arm.nu == 1
+    loop = JointLoop("", "link", DriveFmu({"J": plant.J, "k": plant.k}, path="no/Drive.fmu"), "smc", plant,
+                     CASES["regulation"].reference)
+    with pytest.raises(MappingError) as refused:
+        coupling(rigid, [loop])
+    assert "FMU instance 'drive': no file no/Drive.fmu" in str(refused.value), str(refused.value)

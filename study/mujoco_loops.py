@@ -16,8 +16,8 @@ import mujoco
 
 from study.cases import CONTROLLERS, Case
 from study.closed_loop import DIST, REFERENCE, STATE
-from study.mujoco_coupling import (ActuatorControl, Coupling, CouplingResult, FmuInstance, JointPosition,
-                                   JointVelocity, Port, SensorValue)
+from study.mujoco_coupling import (ActuatorControl, Coupling, CouplingResult, FmuInstance, JointForce,
+                                   JointPosition, JointVelocity, Port, SensorValue)
 from study.mujoco_models import LinkPlant, single_link_mjcf, arm_mjcf, ArmParameters, equivalent_single_links
 
 
@@ -30,13 +30,26 @@ class MujocoRotor:
     actuator: str
 
 
+@dataclass(frozen=True)
+class DriveFmu:
+    """A joint's rotor and spring as a drive FMU (inputs tau, q1, dq1;
+    outputs q2, dq2, tau_spring), its tau_spring applied to the link joint
+    as a generalized force. The model must have no rotor for that joint
+    (`single_link_mjcf(external_rotor=True)`, `arm_mjcf(external_rotors=)`).
+    Written for the FlexibleJointDrive FMU of issue 21; not yet run against
+    it (docs/LARGER_SYSTEMS.md, "Plugging in a drive FMU")."""
+
+    parameters: dict = field(default_factory=dict)  # J, k, d, q2_0, dq2_0
+    path: str | None = None  # default: dist/FlexibleJointDrive.fmu
+
+
 @dataclass
 class JointLoop:
     """One flexible joint under its own Reference and controller instance."""
 
     name: str  # prefix of the instance names
     link_joint: str  # the MuJoCo hinge of the link (q1)
-    rotor: MujocoRotor
+    rotor: MujocoRotor | DriveFmu
     controller: str  # key of study.cases.CONTROLLERS
     model: LinkPlant  # the single link the controller assumes
     reference: dict  # the Reference FMU's parameters
@@ -51,8 +64,9 @@ def controller_model_parameters(model: LinkPlant) -> dict:
 def joint_loop(loop: JointLoop) -> tuple[list[FmuInstance], list, list]:
     """(instances, connections, probes) of one joint: the controller reads
     the link's angle and velocity from the MuJoCo joint, the rotor's from
-    the rotor's sensors, and the Reference's xd..d4xd; its tau drives the
-    rotor's motor."""
+    the rotor's sensors (or the drive FMU's q2, dq2), and the Reference's
+    xd..d4xd; its tau drives the rotor's motor (or the drive FMU, whose
+    tau_spring acts on the link joint)."""
     controller = CONTROLLERS[loop.controller]
     reference_name, controller_name = f"{loop.name}reference", f"{loop.name}controller"
     instances = [
@@ -64,10 +78,24 @@ def joint_loop(loop: JointLoop) -> tuple[list[FmuInstance], list, list]:
     connections = [
         (JointPosition(loop.link_joint), q1),
         (JointVelocity(loop.link_joint), dq1),
-        (SensorValue(f"{loop.rotor.joint}_angle"), q2),
-        (SensorValue(f"{loop.rotor.joint}_velocity"), dq2),
         *[(Port(reference_name, name), Port(controller_name, name)) for name in REFERENCE],
-        (Port(controller_name, "tau"), ActuatorControl(loop.rotor.actuator)),
+    ]
+    if isinstance(loop.rotor, MujocoRotor):
+        connections += [
+            (SensorValue(f"{loop.rotor.joint}_angle"), q2),
+            (SensorValue(f"{loop.rotor.joint}_velocity"), dq2),
+            (Port(controller_name, "tau"), ActuatorControl(loop.rotor.actuator)),
+        ]
+        return instances, connections, [Port(controller_name, "tau_cmd")]
+    drive = f"{loop.name}drive"
+    instances.append(FmuInstance(drive, loop.rotor.path or DIST / "FlexibleJointDrive.fmu", loop.rotor.parameters))
+    connections += [
+        (JointPosition(loop.link_joint), Port(drive, "q1")),
+        (JointVelocity(loop.link_joint), Port(drive, "dq1")),
+        (Port(drive, "q2"), q2),
+        (Port(drive, "dq2"), dq2),
+        (Port(controller_name, "tau"), Port(drive, "tau")),
+        (Port(drive, "tau_spring"), JointForce(loop.link_joint)),
     ]
     return instances, connections, [Port(controller_name, "tau_cmd")]
 
@@ -93,10 +121,12 @@ def single_link_series(result: CouplingResult, prefix: str = "") -> dict:
     s = result.series
     controller = f"{prefix}controller"
     link, rotor = _joint_names(prefix)
+    q2, dq2 = ((f"sensor.{rotor}_angle", f"sensor.{rotor}_velocity") if f"sensor.{rotor}_angle" in s
+               else (f"{prefix}drive.q2", f"{prefix}drive.dq2"))
     return {
         "time": s["time"],
         "q1": s[f"{link}.qpos"], "dq1": s[f"{link}.qvel"],
-        "q2": s[f"sensor.{rotor}_angle"], "dq2": s[f"sensor.{rotor}_velocity"],
+        "q2": s[q2], "dq2": s[dq2],
         **{name: s[f"{prefix}reference.{name}"] for name in REFERENCE},
         "tau": s[f"{controller}.tau"], "tau_cmd": s[f"{controller}.tau_cmd"],
     }

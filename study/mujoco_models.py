@@ -145,10 +145,27 @@ def _sensors(joints: list[str]) -> list[str]:
     return lines + ["  </sensor>"]
 
 
-def single_link_mjcf(plant: LinkPlant, timestep: float = TIMESTEP, integrator: str = INTEGRATOR) -> str:
+def _drives(springs: list[tuple[str, str, float, float]]) -> list[str]:
+    """The tendon and actuator sections of the MuJoCo rotors: one
+    (rotor, link, k, d) per joint whose rotor is in the model; rotor i
+    drives spring i, motor i."""
+    if not springs:
+        return []
+    lines = ["  <tendon>"]
+    lines += [_spring(rotor.replace("rotor", "spring"), rotor, link, k, d) for rotor, link, k, d in springs]
+    lines += ["  </tendon>", "  <actuator>"]
+    lines += [f'    <motor name="{rotor.replace("rotor", "motor")}" joint="{rotor}" gear="1" ctrllimited="false"/>'
+              for rotor, _, _, _ in springs]
+    return lines + ["  </actuator>"]
+
+
+def single_link_mjcf(plant: LinkPlant, timestep: float = TIMESTEP, integrator: str = INTEGRATOR,
+                     external_rotor: bool = False) -> str:
     """The paper's single flexible-joint link: joint `link` (q1), rotor
     `rotor` (q2), tendon `spring`, actuator `motor`, sensors
-    <joint>_angle and <joint>_velocity."""
+    <joint>_angle and <joint>_velocity. With `external_rotor`, the rigid
+    link alone (no rotor, spring or motor), for a drive FMU whose
+    tau_spring acts on joint `link` (docs/LARGER_SYSTEMS.md)."""
     lines = _header("flexible_joint_link", plant.g, timestep, integrator)
     lines += [
         "  <worldbody>",
@@ -159,15 +176,10 @@ def single_link_mjcf(plant: LinkPlant, timestep: float = TIMESTEP, integrator: s
         f"      {_link_inertial(plant.m, plant.l, plant.I)}",
         *_link_geoms(plant.l, "      ", "0.2 0.45 0.8 1"),
         "    </body>",
-        *_rotor("rotor", "0 0 0", plant.J, "    "),
+        *([] if external_rotor else _rotor("rotor", "0 0 0", plant.J, "    ")),
         "  </worldbody>",
-        "  <tendon>",
-        _spring("spring", "rotor", "link", plant.k, plant.d),
-        "  </tendon>",
-        "  <actuator>",
-        '    <motor name="motor" joint="rotor" gear="1" ctrllimited="false"/>',
-        "  </actuator>",
-        *_sensors(["link", "rotor"]),
+        *_drives([] if external_rotor else [("rotor", "link", plant.k, plant.d)]),
+        *_sensors(["link"] + ([] if external_rotor else ["rotor"])),
         "</mujoco>",
     ]
     return "\n".join(lines) + "\n"
@@ -206,11 +218,15 @@ class ArmParameters:
 ARM_JOINTS = ("joint1", "joint2")
 
 
-def arm_mjcf(arm: ArmParameters, plant: LinkPlant, timestep: float = TIMESTEP, integrator: str = INTEGRATOR) -> str:
+def arm_mjcf(arm: ArmParameters, plant: LinkPlant, timestep: float = TIMESTEP, integrator: str = INTEGRATOR,
+             external_rotors: frozenset[int] = frozenset()) -> str:
     """The two-link arm: link joints link1, link2 (link2's angle is relative
     to link 1), rotors rotor1 (on the base) and rotor2 (on link 1, at joint
-    2), tendons spring1, spring2, actuators motor1, motor2, site `tip`."""
+    2), tendons spring1, spring2, actuators motor1, motor2, site `tip`.
+    The joints (1, 2) in `external_rotors` have no rotor, spring or motor in
+    the model: a drive FMU's tau_spring acts on their link joint."""
     arm = arm.resolved(plant)
+    internal = [i for i in (1, 2) if i not in external_rotors]
     lines = _header("two_link_arm", plant.g, timestep, integrator)
     a1, a2, tip = arm.a1, arm.a2, arm.tip_mass
     lines += [
@@ -223,7 +239,7 @@ def arm_mjcf(arm: ArmParameters, plant: LinkPlant, timestep: float = TIMESTEP, i
         '      <joint name="link1" type="hinge" axis="0 1 0"/>',
         f"      {_link_inertial(arm.m1, a1, arm.m1 * a1**2)}",
         *_link_geoms(a1, "      ", "0.2 0.45 0.8 1"),
-        *_rotor("rotor2", f"0 0 {_number(-a1)}", arm.J, "      "),
+        *(_rotor("rotor2", f"0 0 {_number(-a1)}", arm.J, "      ") if 2 in internal else []),
         f'      <body name="link2" pos="0 0 {_number(-a1)}">',
         '        <joint name="link2" type="hinge" axis="0 1 0"/>',
         f"        {_link_inertial(tip, a2, tip * a2**2)}",
@@ -231,17 +247,10 @@ def arm_mjcf(arm: ArmParameters, plant: LinkPlant, timestep: float = TIMESTEP, i
         f'        <site name="tip" pos="0 0 {_number(-a2)}" size="0.02"/>',
         "      </body>",
         "    </body>",
-        *_rotor("rotor1", "0 0 0", arm.J, "    "),
+        *(_rotor("rotor1", "0 0 0", arm.J, "    ") if 1 in internal else []),
         "  </worldbody>",
-        "  <tendon>",
-        _spring("spring1", "rotor1", "link1", arm.k, arm.d),
-        _spring("spring2", "rotor2", "link2", arm.k, arm.d),
-        "  </tendon>",
-        "  <actuator>",
-        '    <motor name="motor1" joint="rotor1" gear="1" ctrllimited="false"/>',
-        '    <motor name="motor2" joint="rotor2" gear="1" ctrllimited="false"/>',
-        "  </actuator>",
-        *_sensors(["link1", "rotor1", "link2", "rotor2"]),
+        *_drives([(f"rotor{i}", f"link{i}", arm.k, arm.d) for i in internal]),
+        *_sensors([name for i in (1, 2) for name in [f"link{i}"] + ([f"rotor{i}"] if i in internal else [])]),
         "</mujoco>",
     ]
     return "\n".join(lines) + "\n"
