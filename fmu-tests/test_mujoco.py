@@ -141,6 +141,8 @@ def test_a_valid_coupling_runs():
      "'controller.tau' is a output of type Real: a connection needs a Real input there"),
     ({"instances": [FmuInstance("controller", fmu_file("SlidingModeController"), {"Gamma": float("nan")})]},
      "'controller.Gamma' = nan is not a finite number"),
+    ({"instances": [FmuInstance("controller", fmu_file("SlidingModeController"), {"tau_max": -1.0})]},
+     "'controller.tau_max' = -1.0 is outside its declared range (>= 0)"),
     ({"initial_qpos": {"link": float("inf")}}, "initial_qpos['link'] = inf is not a finite number"),
     ({"step": 1.5e-3}, "the communication step 0.0015 s is not a whole number of MuJoCo's timestep 0.001 s"),
 ])

@@ -27,7 +27,7 @@ actuatorfrc, jointactuatorfrc sensors), an FMU variable the FMU does not
 have or of the wrong causality, units that differ between a connection's
 ends (MuJoCo's are SI: rad, rad/s, N.m for hinges; m, m/s, N for slides),
 two connections into one sink, a parameter or initial state that is not a
-finite number, a step that is not a whole number of MuJoCo time steps, and
+finite number, a parameter outside the range its FMU declares, a step that is not a whole number of MuJoCo time steps, and
 an algebraic loop. A value that becomes non-finite during the run stops it
 with `NonFiniteValue` naming the connection and the time.
 
@@ -171,6 +171,10 @@ def _finite(value) -> bool:
         return False
 
 
+def _within(value, low, high) -> bool:
+    return (low is None or float(value) >= float(low)) and (high is None or float(value) <= float(high))
+
+
 class _Model:
     """The MuJoCo side: names to indices and units, with problems collected."""
 
@@ -295,6 +299,10 @@ class _Fmu:
                                 "it cannot be set")
             elif variable.type == "Real" and not _finite(value):
                 problems.append(f"'{spec.name}.{name}' = {value!r} is not a finite number")
+            elif variable.type in ("Real", "Integer") and not _within(value, variable.min, variable.max):
+                bounds = " and ".join(f"{side} {bound}" for side, bound in ((">=", variable.min), ("<=", variable.max))
+                                      if bound is not None)
+                problems.append(f"'{spec.name}.{name}' = {value!r} is outside its declared range ({bounds})")
 
     def _dependencies(self, path: Path) -> dict[str, list[str] | None]:
         """Output name -> the input names it depends on directly (None: all
