@@ -3,9 +3,12 @@ and images of the arm from MuJoCo's offscreen renderer (headless: MUJOCO_GL
 = egl or osmesa, Mesa's software rasterizer, no display, no GPU)."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-import matplotlib
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless, unless the user chose (osmesa); before mujoco is imported
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
