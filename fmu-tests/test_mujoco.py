@@ -56,8 +56,8 @@ def test_the_mujoco_link_has_the_papers_equations():
 
 
 # Measured (docs/LARGER_SYSTEMS.md): the largest |q1 MuJoCo - q1 FMU| of the
-# regulation case is 2.6e-11 rad (SMC) and 2.0e-11 rad (synergetic): MuJoCo's
-# RK4 at 0.1 ms and FlexibleJoint's at 1 ms integrate the same equations with
+# regulation case is 2.1e-11 rad (SMC) and 1.8e-11 rad (synergetic): MuJoCo's
+# RK4 and FlexibleJoint's, both at 1 ms, integrate the same equations with
 # the same torque held over each step, and both are within 2e-11 rad of
 # FlexibleJoint at max_step = 1e-5 s. The bound, 1e-9 rad, leaves a factor 40
 # for other machines' floating point and still fails on any modelling
