@@ -83,7 +83,7 @@ def sweep_figure(entries: list[dict], path: Path) -> None:
                 label = f"{key}, joint {joint + 1}, tau_max {limit}"
                 axes[0].semilogy(payload, [max(e["joints"][joint]["final_abs_error_rad"], 1e-9) for e in chosen],
                                  marker=marker, linestyle=linestyle, color=STYLES[key]["color"], label=label)
-                axes[1].plot(payload, [e["joints"][joint]["peak_abs_tau_Nm"] for e in chosen], marker=marker,
+                axes[1].semilogy(payload, [e["joints"][joint]["peak_abs_tau_Nm"] for e in chosen], marker=marker,
                              linestyle=linestyle, color=STYLES[key]["color"], label=label)
     axes[0].axhline(BAND, color="black", linestyle=":", label=f"band {BAND} rad")
     axes[0].set(xlabel="payload [kg]", ylabel="final abs(q - xd) [rad]", title="error at the end of the run")
