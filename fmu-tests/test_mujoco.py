@@ -56,14 +56,15 @@ def test_the_mujoco_link_has_the_papers_equations():
 
 
 # Measured (docs/LARGER_SYSTEMS.md): the largest |q1 MuJoCo - q1 FMU| of the
-# regulation case is 2.1e-11 rad (SMC) and 1.8e-11 rad (synergetic): MuJoCo's
-# RK4 and FlexibleJoint's, both at 1 ms, integrate the same equations with
-# the same torque held over each step, and both are within 2e-11 rad of
-# FlexibleJoint at max_step = 1e-5 s. The bound, 1e-9 rad, leaves a factor 40
-# for other machines' floating point and still fails on any modelling
-# difference (a sign, a parameter off by 1e-8 relative, the link's inertia
-# about the wrong point). The settling times are the same communication point.
-Q1_BOUND = 1e-9
+# regulation case is 2.2e-14 rad: MuJoCo's RK4 and FlexibleJoint's, both at
+# 1 ms, integrate the same equations with the same torque held over each
+# step, and what is left is round-off (with the models' placeholder inertia
+# of the massless bodies at 1e-10 instead of 1e-13 kg.m2 it was 2e-11 rad).
+# The bound, 1e-11 rad, leaves a factor 400 for other machines' floating
+# point and still fails on any modelling difference (a sign, a parameter off
+# by 1e-10 relative, the link's inertia about the wrong point). The settling
+# times are the same communication point.
+Q1_BOUND = 1e-11
 SETTLING_BOUND = 1.5e-3
 
 

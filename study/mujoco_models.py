@@ -50,11 +50,12 @@ PLANT_DESCRIPTION = REPO / "modelDescription" / "FlexibleJoint.xml"
 # implicitfast are first order: 5e-4 rad at 1 ms, 5e-5 rad at 0.1 ms).
 TIMESTEP = 1e-3
 INTEGRATOR = "RK4"
-# MuJoCo refuses a moving body with no mass or inertia (mjMINVAL); the
-# massless bodies here (rotors, point-mass links' inertia) get this much,
-# 1e-9 of the smallest inertia in the models: far below what the
-# comparisons resolve (docs/LARGER_SYSTEMS.md).
-NEGLIGIBLE = 1e-10
+# MuJoCo refuses a moving body with no mass or inertia (below mjMINVAL,
+# 1e-15); the massless bodies here (rotors, point-mass links' inertia) get
+# this much. It is the only difference from eq. (6): at 1e-10 it moved q1 by
+# 2e-11 rad against FlexibleJoint, at 1e-13 by 2e-14 rad, round-off
+# (docs/LARGER_SYSTEMS.md).
+NEGLIGIBLE = 1e-13
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,13 @@
     <camera name="side" pos="0 -4 -0.3" xyaxes="1 0 0 0 0 1"/>
     <body name="link" pos="0 0 0">
       <joint name="link" type="hinge" axis="0 1 0"/>
-      <inertial pos="0 0 -1.0" mass="1.0" diaginertia="1e-10 1e-10 1e-10"/>
+      <inertial pos="0 0 -1.0" mass="1.0" diaginertia="1e-13 1e-13 1e-13"/>
       <geom type="capsule" fromto="0 0 0 0 0 -1.0" size="0.04" rgba="0.2 0.45 0.8 1" contype="0" conaffinity="0"/>
       <geom type="sphere" pos="0 0 -1.0" size="0.08" rgba="0.2 0.45 0.8 1" contype="0" conaffinity="0"/>
     </body>
     <body name="rotor" pos="0 0 0">
       <joint name="rotor" type="hinge" axis="0 1 0" armature="1.0"/>
-      <inertial pos="0 0 0" mass="1e-10" diaginertia="1e-10 1e-10 1e-10"/>
+      <inertial pos="0 0 0" mass="1e-13" diaginertia="1e-13 1e-13 1e-13"/>
       <geom type="cylinder" size="0.12 0.02" pos="0 -0.06 0" euler="1.5707963267948966 0 0" rgba="0.3 0.3 0.35 1" contype="0" conaffinity="0"/>
       <geom type="box" size="0.015 0.021 0.11" pos="0 -0.06 -0.01" rgba="1 0.8 0.1 1" contype="0" conaffinity="0"/>
     </body>
