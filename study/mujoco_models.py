@@ -45,9 +45,9 @@ ARM = MODELS / "two_link_arm.xml"
 PLANT_DESCRIPTION = REPO / "modelDescription" / "FlexibleJoint.xml"
 
 # MuJoCo's integration, chosen from the measurement in docs/LARGER_SYSTEMS.md:
-# RK4 at 1 ms, one MuJoCo step per 1 ms communication step (as accurate as RK4
-# at 0.1 ms here, 2e-11 rad from the converged solution; Euler and
-# implicitfast are first order: 5e-4 rad at 1 ms, 5e-5 rad at 0.1 ms).
+# RK4 at 1 ms, one MuJoCo step per 1 ms communication step: the method and
+# step of the FlexibleJoint FMU's default (6e-12 rad from the converged
+# solution; Euler and implicitfast are first order: 5e-4 rad at 1 ms).
 TIMESTEP = 1e-3
 INTEGRATOR = "RK4"
 # MuJoCo refuses a moving body with no mass or inertia (below mjMINVAL,
