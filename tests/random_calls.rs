@@ -150,7 +150,7 @@ fn op() -> impl Strategy<Value = Op> {
     // Mostly the first instance, so that sequences get deep into its life.
     let slot = prop_oneof![6 => Just(0usize), 2 => Just(1usize), 1 => Just(2usize)];
     prop_oneof![
-        3 => (slot.clone(), 0..4usize, 0..16u8).prop_map(|(slot, model, variant)| Op::Instantiate { slot, model, variant }),
+        3 => (slot.clone(), 0..MODELS.len(), 0..16u8).prop_map(|(slot, model, variant)| Op::Instantiate { slot, model, variant }),
         1 => slot.clone().prop_map(|slot| Op::FreeInstance { slot }),
         1 => (slot.clone(), any::<bool>(), 0..6u8).prop_map(|(slot, on, category)| Op::SetDebugLogging { slot, on, category }),
         3 => (slot.clone(), 0..4u8).prop_map(|(slot, start)| Op::SetupExperiment { slot, start }),
@@ -172,7 +172,7 @@ fn op() -> impl Strategy<Value = Op> {
             .prop_map(|(slot, pick, damage, reuse)| Op::Deserialize { slot, pick, damage, reuse }),
         1 => (slot.clone(), 0..4u8).prop_map(|(slot, function)| Op::NotProvided { slot, function }),
         1 => (0..8u8).prop_map(|function| Op::NullInstance { function }),
-        20 => (slot.clone(), 0..4usize, 0..6u8).prop_map(|(slot, model, h)| Op::Advance { slot, model, h }),
+        20 => (slot.clone(), 0..MODELS.len(), 0..6u8).prop_map(|(slot, model, h)| Op::Advance { slot, model, h }),
     ]
 }
 
@@ -894,6 +894,51 @@ fn run_sequence(ops: &[Op]) {
     SEQUENCES.fetch_add(1, Ordering::Relaxed);
 }
 
+/// Allocates what is allocated once per process (by std, and each model's
+/// GUID on its first fmi2Instantiate), so that the leak check leaves it out.
+fn warm_up() {
+    for model in 0..MODELS.len() {
+        let mut world = World::new();
+        run_op(&mut world, &Op::Instantiate { slot: 0, model, variant: 0 });
+        world.free_slot(0);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The fuzz targets fmi2_cs_calls and fmi2_me_calls (fuzz/) run these
+// sequences, decoded from the fuzzer's bytes, against this reference model.
+
+/// One input of the fuzz target fmi2_cs_calls: the sequence its bytes
+/// choose (tests/common/fuzzing.rs), checked call by call as above.
+pub fn fuzz_co_simulation(bytes: &[u8]) {
+    static WARM_UP: std::sync::Once = std::sync::Once::new();
+    WARM_UP.call_once(warm_up);
+    run_sequence(&fuzzing::decode_sequence(&op(), bytes, MAX_CALLS));
+}
+
+/// One input of the fuzz target fmi2_me_calls.
+pub fn fuzz_model_exchange(bytes: &[u8]) {
+    model_exchange::fuzz(bytes);
+}
+
+#[test]
+fn the_fuzzers_kept_inputs_pass() {
+    assert!(fuzzing::replay_kept_inputs("fmi2_cs_calls", fuzz_co_simulation) > 0);
+    assert!(fuzzing::replay_kept_inputs("fmi2_me_calls", fuzz_model_exchange) > 0);
+}
+
+#[test]
+fn the_fuzzers_seeds_decode_to_whole_sequences() {
+    for bytes in fuzzing::seed_corpus("fmi2_cs_calls", 8, MAX_CALLS) {
+        assert_eq!(fuzzing::decode_sequence(&op(), &bytes, MAX_CALLS).len(), MAX_CALLS);
+    }
+    // A model byte, then the calls.
+    for bytes in fuzzing::seed_corpus("fmi2_me_calls", 8, model_exchange::MAX_ME_CALLS + 1) {
+        let calls = fuzzing::decode_sequence(&model_exchange::me_op(), &bytes[1..], model_exchange::MAX_ME_CALLS);
+        assert_eq!(calls.len(), model_exchange::MAX_ME_CALLS);
+    }
+}
+
 #[test]
 fn random_call_sequences_match_the_reference_model() {
     let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
@@ -905,13 +950,7 @@ fn random_call_sequences_match_the_reference_model() {
     };
     let config =
         Config { cases: cases.unwrap_or(DEFAULT_CASES), rng_seed, failure_persistence: None, ..Config::default() };
-    // Warm up what is allocated once per process (by std, and each model's
-    // GUID on its first fmi2Instantiate) outside the leak check.
-    for model in 0..fmi_exporter::registry::models().len() {
-        let mut world = World::new();
-        run_op(&mut world, &Op::Instantiate { slot: 0, model, variant: 0 });
-        world.free_slot(0);
-    }
+    warm_up();
     SEQUENCES.store(0, Ordering::Relaxed);
     CALLS.store(0, Ordering::Relaxed);
     let started = std::time::Instant::now();
@@ -951,7 +990,7 @@ mod model_exchange {
     use fmi_exporter::fmi2::state::Function;
 
     #[derive(Clone, Debug)]
-    enum MeOp {
+    pub(super) enum MeOp {
         Setup,
         Enter,
         Exit,
@@ -995,7 +1034,7 @@ mod model_exchange {
         Advance,
     }
 
-    fn me_op() -> impl Strategy<Value = MeOp> {
+    pub(super) fn me_op() -> impl Strategy<Value = MeOp> {
         prop_oneof![
             1 => Just(MeOp::Setup),
             1 => Just(MeOp::Enter),
@@ -1289,6 +1328,30 @@ mod model_exchange {
         assert_eq!(live_allocations(), before, "the ME sequence leaked (blocks, bytes)");
     }
 
+    /// The longest ME sequence drawn.
+    pub(super) const MAX_ME_CALLS: usize = 200;
+
+    /// A model and a sequence of ME calls on one instance of it.
+    fn strategy() -> impl Strategy<Value = (usize, Vec<MeOp>)> {
+        (0..MODELS.len(), prop::collection::vec(me_op(), 1..MAX_ME_CALLS))
+    }
+
+    /// Works out the GUIDs (once per process) before the leak check counts.
+    fn warm_up() {
+        for model in MODELS {
+            drop(Fmu::new_model_exchange(model));
+        }
+    }
+
+    /// One input of the fuzz target fmi2_me_calls.
+    pub(super) fn fuzz(bytes: &[u8]) {
+        static WARM_UP: std::sync::Once = std::sync::Once::new();
+        WARM_UP.call_once(warm_up);
+        // The first byte picks the model, each chunk after it a call.
+        let Some((&model, calls)) = bytes.split_first() else { return };
+        run_me_sequence(model as usize % MODELS.len(), &fuzzing::decode_sequence(&me_op(), calls, MAX_ME_CALLS));
+    }
+
     #[test]
     fn random_model_exchange_sequences_match_the_reference_model() {
         let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
@@ -1298,13 +1361,9 @@ mod model_exchange {
             failure_persistence: None,
             ..Config::default()
         };
-        // Warm up the GUIDs (worked out once per process) before counting.
-        for model in MODELS {
-            drop(Fmu::new_model_exchange(model));
-        }
-        let strategy = (0..4usize, prop::collection::vec(me_op(), 1..200));
+        warm_up();
         TestRunner::new(config)
-            .run(&strategy, |(model, ops)| {
+            .run(&strategy(), |(model, ops)| {
                 run_me_sequence(model, &ops);
                 Ok(())
             })

@@ -26,7 +26,7 @@
 mod common;
 
 use common::reference_model::*;
-use common::{HUGE_TORQUE, MODELS};
+use common::{HUGE_TORQUE, MODELS, fuzzing};
 use fmi_exporter::fmi2::state::InstanceState;
 use fmi_exporter::fmi2::types::fmi2Status::{self, *};
 use fmi_exporter::fmi3::api::*;
@@ -106,7 +106,7 @@ enum Op {
 
 fn op() -> impl Strategy<Value = Op> {
     prop_oneof![
-        2 => (0..4usize, 0..10u8).prop_map(|(model, variant)| Op::Instantiate { model, variant }),
+        2 => (0..MODELS.len(), 0..10u8).prop_map(|(model, variant)| Op::Instantiate { model, variant }),
         1 => Just(Op::FreeInstance),
         1 => any::<bool>().prop_map(|on| Op::SetDebugLogging { on }),
         3 => (0..4u8).prop_map(|start| Op::EnterInitializationMode { start }),
@@ -122,7 +122,7 @@ fn op() -> impl Strategy<Value = Op> {
         1 => any::<u8>().prop_map(|pick| Op::FreeFMUState { pick }),
         2 => (any::<u8>(), 0..4u8).prop_map(|(pick, damage)| Op::RoundTrip { pick, damage }),
         1 => (0..8u8).prop_map(|function| Op::NotProvided { function }),
-        16 => (0..4usize, 0..6u8).prop_map(|(model, h)| Op::Advance { model, h }),
+        16 => (0..MODELS.len(), 0..6u8).prop_map(|(model, h)| Op::Advance { model, h }),
     ]
 }
 
@@ -511,12 +511,56 @@ fn run_sequence(ops: &[Op]) {
     SEQUENCES.fetch_add(1, Ordering::Relaxed);
 }
 
-#[test]
-fn random_fmi3_call_sequences_match_the_reference_model() {
-    // What is allocated once per process (std, each model's token) first.
+/// Allocates what is allocated once per process (by std, and each model's
+/// token on its first instantiation), so that the leak check leaves it out.
+fn warm_up() {
     for model in MODELS {
         drop(instantiate(model, 0));
     }
+}
+
+fn sequence() -> impl Strategy<Value = Vec<Op>> {
+    prop::collection::vec(op(), 1..MAX_CALLS)
+}
+
+// ---------------------------------------------------------------------------
+// The fuzz targets fmi3_cs_calls and fmi3_me_calls (fuzz/) run these
+// sequences, decoded from the fuzzer's bytes, against this reference model.
+
+/// One input of the fuzz target fmi3_cs_calls: the sequence its bytes
+/// choose (tests/common/fuzzing.rs), checked call by call as above.
+pub fn fuzz_co_simulation(bytes: &[u8]) {
+    static WARM_UP: std::sync::Once = std::sync::Once::new();
+    WARM_UP.call_once(warm_up);
+    run_sequence(&fuzzing::decode_sequence(&op(), bytes, MAX_CALLS));
+}
+
+/// One input of the fuzz target fmi3_me_calls.
+pub fn fuzz_model_exchange(bytes: &[u8]) {
+    model_exchange::fuzz(bytes);
+}
+
+#[test]
+fn the_fuzzers_kept_inputs_pass() {
+    assert!(fuzzing::replay_kept_inputs("fmi3_cs_calls", fuzz_co_simulation) > 0);
+    assert!(fuzzing::replay_kept_inputs("fmi3_me_calls", fuzz_model_exchange) > 0);
+}
+
+#[test]
+fn the_fuzzers_seeds_decode_to_whole_sequences() {
+    for bytes in fuzzing::seed_corpus("fmi3_cs_calls", 8, MAX_CALLS) {
+        assert_eq!(fuzzing::decode_sequence(&op(), &bytes, MAX_CALLS).len(), MAX_CALLS);
+    }
+    // A model byte, then the calls.
+    for bytes in fuzzing::seed_corpus("fmi3_me_calls", 8, model_exchange::MAX_ME_CALLS + 1) {
+        let calls = fuzzing::decode_sequence(&model_exchange::me_op(), &bytes[1..], model_exchange::MAX_ME_CALLS);
+        assert_eq!(calls.len(), model_exchange::MAX_ME_CALLS);
+    }
+}
+
+#[test]
+fn random_fmi3_call_sequences_match_the_reference_model() {
+    warm_up();
     let _ = HUGE_TORQUE;
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok());
     let mut config = Config { cases: cases.unwrap_or(DEFAULT_CASES), failure_persistence: None, ..Config::default() };
@@ -524,7 +568,7 @@ fn random_fmi3_call_sequences_match_the_reference_model() {
         config.rng_seed = RngSeed::Fixed(DEFAULT_SEED);
     }
     let mut runner = TestRunner::new(config);
-    let result = runner.run(&prop::collection::vec(op(), 1..MAX_CALLS), |ops| {
+    let result = runner.run(&sequence(), |ops| {
         run_sequence(&ops);
         Ok(())
     });
@@ -557,7 +601,7 @@ mod model_exchange {
     use fmi2_host::fmi3::Fmu3;
 
     #[derive(Clone, Debug)]
-    enum MeOp {
+    pub(super) enum MeOp {
         Enter,
         Exit,
         EnterEventMode,
@@ -600,7 +644,7 @@ mod model_exchange {
         Advance,
     }
 
-    fn me_op() -> impl Strategy<Value = MeOp> {
+    pub(super) fn me_op() -> impl Strategy<Value = MeOp> {
         prop_oneof![
             1 => Just(MeOp::Enter),
             1 => Just(MeOp::Exit),
@@ -933,6 +977,30 @@ mod model_exchange {
         ME_SEQUENCES.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// The longest ME sequence drawn.
+    pub(super) const MAX_ME_CALLS: usize = 200;
+
+    /// A model and a sequence of ME calls on one instance of it.
+    fn strategy() -> impl Strategy<Value = (usize, Vec<MeOp>)> {
+        (0..MODELS.len(), prop::collection::vec(me_op(), 1..MAX_ME_CALLS))
+    }
+
+    /// Allocates each model's token (once per process) before the leak check counts.
+    fn warm_up() {
+        for model in MODELS {
+            drop(Fmu3::model_exchange(model));
+        }
+    }
+
+    /// One input of the fuzz target fmi3_me_calls.
+    pub(super) fn fuzz(bytes: &[u8]) {
+        static WARM_UP: std::sync::Once = std::sync::Once::new();
+        WARM_UP.call_once(warm_up);
+        // The first byte picks the model, each chunk after it a call.
+        let Some((&model, calls)) = bytes.split_first() else { return };
+        run_me_sequence(model as usize % MODELS.len(), &fuzzing::decode_sequence(&me_op(), calls, MAX_ME_CALLS));
+    }
+
     #[test]
     fn random_fmi3_model_exchange_sequences_match_the_reference_model() {
         let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
@@ -942,13 +1010,9 @@ mod model_exchange {
             failure_persistence: None,
             ..Config::default()
         };
-        // What is allocated once per process (each model's token) first.
-        for model in MODELS {
-            drop(Fmu3::model_exchange(model));
-        }
-        let strategy = (0..4usize, prop::collection::vec(me_op(), 1..200));
+        warm_up();
         TestRunner::new(config)
-            .run(&strategy, |(model, ops)| {
+            .run(&strategy(), |(model, ops)| {
                 run_me_sequence(model, &ops);
                 Ok(())
             })

@@ -13,6 +13,7 @@ pub use fmi2_host::{CountingAllocator, Fmi, Fmu, Log, Record, allocations_made, 
 pub use fmi2Status::*;
 use std::ffi::CString;
 
+pub mod fuzzing;
 pub mod matrix;
 pub mod reference_model;
 
