@@ -28,7 +28,8 @@
 //! with a logged reason.
 //!
 //! Input: byte 0 picks the model (modulo the binary's registry, so a new
-//! model is fuzzed without a change here); then per parameter and input,
+//! model is fuzzed without a change here); byte 1 a tolerance for
+//! fmi2SetupExperiment or none (`tolerance`); then per parameter and input,
 //! in value-reference order, a value (see `value`); then per step a step
 //! size and a value for each input.
 
@@ -155,6 +156,8 @@ fn fmi3(spec: &'static ModelSpec, bytes: &[u8], h: f64) {
 }
 
 const MAX_STEPS: usize = 32;
+/// The sub-steps an input may ask for in all (see `fuzz_model_laws`).
+const SUBSTEP_BUDGET: f64 = 2e7;
 
 /// The fuzzer's bytes, read front to back (zeros once used up).
 struct Bytes<'a>(&'a [u8]);
@@ -209,6 +212,32 @@ impl Bytes<'_> {
         if tag < 224 { pool[tag % pool.len()] } else { f64::from_le_bytes(std::array::from_fn(|_| self.byte())) }
     }
 
+    /// No tolerance (tag 0, mostly), or one of the edge cases, or any 64 bits.
+    fn tolerance(&mut self) -> Option<f64> {
+        const TOLERANCES: [f64; 15] = [
+            1e-3,
+            1e-6,
+            1e-9,
+            1e-12,
+            1e-15,
+            1e-300,
+            5e-324,
+            0.0,
+            -1e-6,
+            1.0,
+            10.0,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+            1e-4,
+        ];
+        match self.byte() as usize {
+            0..128 => None,
+            tag @ 128..240 => Some(TOLERANCES[(tag - 128) % TOLERANCES.len()]),
+            _ => Some(f64::from_le_bytes(std::array::from_fn(|_| self.byte()))),
+        }
+    }
+
     fn step_size(&mut self) -> f64 {
         const SIZES: [f64; 12] = [1e-3, 5e-3, 0.01, 0.05, 0.1, 0.5, 1.0, 2.0, 1e-6, 1e-9, 1e-4, 0.2];
         let tag = self.byte() as usize;
@@ -222,9 +251,15 @@ pub fn fuzz_model_laws(input: &[u8]) {
     let mut bytes = Bytes(input);
     let spec: &'static ModelSpec = models[bytes.byte() as usize % models.len()];
     let mut fmu = Fmu::new(spec.name);
-    // Every refusal below must say why: the status categories are on.
-    let on = fmu.log.len();
-    fmu.setup_experiment(0.0);
+    // A tolerance (the plant's error-controlled integrator) or none (fixed
+    // sub-steps); a refused one leaves the instance as it was.
+    let tolerance = bytes.tolerance();
+    let start = fmu.log.len();
+    // SAFETY: `c` is live; scalar arguments only.
+    let setup = unsafe {
+        fmi2SetupExperiment(fmu.c, tolerance.is_some() as fmi2Boolean, tolerance.unwrap_or(0.0), 0.0, fmi2False, 0.0)
+    };
+    refusal_explained(&fmu, setup, start, "fmi2SetupExperiment");
     fmu.enter_initialization_mode();
     let tunable: Vec<&Variable> =
         spec.variables.iter().filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input)).collect();
@@ -232,19 +267,31 @@ pub fn fuzz_model_laws(input: &[u8]) {
         let x = bytes.value(v);
         set(&fmu, v, x);
     }
+    let start = fmu.log.len();
     // SAFETY: `c` is live.
     let exit = unsafe { fmi2ExitInitializationMode(fmu.c) };
-    refusal_explained(&fmu, exit, on, "fmi2ExitInitializationMode");
+    refusal_explained(&fmu, exit, start, "fmi2ExitInitializationMode");
     if exit != fmi2OK {
         return;
     }
     check_outputs(&fmu, "after initialization");
     let inputs: Vec<&Variable> = tunable.iter().copied().filter(|v| v.causality == Causality::Input).collect();
+    let max_step = spec.variable_named("max_step").map(|_| fmu.get_reals(&["max_step"])[0]);
+    let mut substeps = 0.0;
     for _ in 0..MAX_STEPS {
         if bytes.is_empty() {
             break;
         }
         let h = bytes.step_size();
+        // A model that sub-steps (a `max_step` parameter) may take up to
+        // its cap of sub-steps per step by design (seconds for 10^7): keep
+        // an input to about two such steps, so that a slow input is a hang.
+        if let Some(max_step) = max_step {
+            substeps += (h / max_step).min(1e8);
+            if substeps > SUBSTEP_BUDGET {
+                break;
+            }
+        }
         for v in &inputs {
             let x = bytes.value(v);
             set(&fmu, v, x);
@@ -318,7 +365,8 @@ fn the_fuzzers_kept_inputs_pass() {
 /// The seeds of fmu_state: each model's state after a step, serialized
 /// through FMI 2.0 and FMI 3.0, as is and with one value changed (the
 /// checksum made right again by the target's flag); of model_laws: each
-/// model with its start values and ten steps of each step size.
+/// model with its start values and ten steps of each step size, without a
+/// tolerance and with 1e-6.
 #[test]
 fn the_fuzzers_seeds_are_each_models_states_and_defaults() {
     let models = fmi_exporter::registry::models();
@@ -345,9 +393,9 @@ fn the_fuzzers_seeds_are_each_models_states_and_defaults() {
         }
         let tunable = spec.variables.iter().filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input));
         let inputs = tunable.clone().filter(|v| v.causality == Causality::Input).count();
-        for size in 0..12u8 {
+        for (size, tolerance) in (0..12u8).flat_map(|size| [(size, 0u8), (size, 128 + 1)]) {
             // Tag 0 is each variable's start value.
-            let mut input = vec![index as u8];
+            let mut input = vec![index as u8, tolerance];
             input.extend(tunable.clone().map(|_| 0u8));
             for _ in 0..10 {
                 input.push(size);
