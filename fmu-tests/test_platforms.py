@@ -257,7 +257,7 @@ def test_the_c_host_on_linux64_reproduces_the_fmpy_master(hosts, tmp_path, case,
 
 
 # Where a platform's maths library rounds differently from glibc's, its run
-# may differ in the last bits; why, per platform (README, "Platforms").
+# may differ in the last bits; why, per platform (docs/PLATFORMS.md).
 LIBM_DIFFERS = {
     "win64": "the DLL's sin and sincos come from mingw-w64's runtime (libmingwex, partly forwarded to "
              "msvcrt.dll), which rounds a few arguments differently from glibc's",

@@ -8,7 +8,7 @@
 - a small study on a LocalCluster gives the table of the same samples run
   serially, and a rerun runs only what is missing;
 - with a real `dask scheduler` and two `dask worker`s started on 127.0.0.1 as
-  the README says (the scheduler outside the checkout, without it on its
+  docs/RESULTS.md says (the scheduler outside the checkout, without it on its
   path), one worker killed in the middle, the study finishes with every run
   exactly once.
 
@@ -189,7 +189,7 @@ def test_a_small_study_on_a_local_cluster_equals_it_run_serially_and_resumes(tmp
 
 def _start(command: list[str], log: Path, with_checkout: bool = True, cwd: Path = REPO_ROOT) -> subprocess.Popen:
     """A process in a session of its own; with_checkout: PYTHONPATH=<checkout>,
-    as the README starts the workers; without: no path to `study` at all."""
+    as docs/RESULTS.md starts the workers; without: no path to `study` at all."""
     environment = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     if with_checkout:
         environment["PYTHONPATH"] = str(REPO_ROOT)
@@ -214,7 +214,7 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
     out = tmp_path / "study"
     processes: list[subprocess.Popen] = []
     try:
-        # The scheduler as the README starts it: plain `dask scheduler`, here
+        # The scheduler as docs/RESULTS.md starts it: plain `dask scheduler`, here
         # outside the checkout and without it on the path (loopback, a free
         # port, its address in a file for the test).
         processes.append(_start([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
@@ -229,7 +229,7 @@ def test_a_study_with_a_worker_killed_in_the_middle_has_every_run_exactly_once(t
         assert address.startswith("tcp://127.0.0.1:")
         workers = []
         for name in ("w1", "w2"):
-            # The README's worker (with its nanny), named and on loopback.
+            # The worker of docs/RESULTS.md (with its nanny), named and on loopback.
             worker = _start([dask, "worker", address, "--nthreads", "1", "--name", name, "--no-dashboard",
                              "--host", "127.0.0.1"], tmp_path / f"{name}.log")
             processes.append(worker)

@@ -1,5 +1,5 @@
 """Sample-and-hold of the controllers (Ts > 0), checked against an
-independent discrete-time model of the semantics the README states:
+independent discrete-time model of the semantics docs/USING.md states:
 
     A sample at t_s = start + n Ts uses the inputs valid at t_s: inside a
     communication step, the inputs held over that step; at a communication

@@ -14,7 +14,7 @@ from fmpy.validation import validate_fmu
 ELF_MAGIC = b"\x7fELF"
 PE_MAGIC = b"MZ"
 # The binaries every FMU of dist/ carries (scripts/build-fmus --all-platforms;
-# README "Platforms"): folder, extension, magic number of the file.
+# docs/PLATFORMS.md): folder, extension, magic number of the file.
 SHIPPED_BINARIES = [("linux64", "so", ELF_MAGIC), ("win64", "dll", PE_MAGIC), ("aarch64-linux", "so", ELF_MAGIC)]
 
 
@@ -218,7 +218,7 @@ def test_packaged_description_matches_the_committed_copy(fmu_path, repo_root):
     # modelDescription/<Model>.xml is the committed reference (cargo test
     # compares it with the generator); a difference here means dist/ is stale.
     # The committed copy leaves out generationDateAndTime, the one attribute
-    # that depends on the commit (README, "The FMUs"); the packaged one has it.
+    # that depends on the commit (docs/USING.md, "The FMUs"); the packaged one has it.
     committed = repo_root / "modelDescription" / f"{fmu_path.stem}.xml"
     if not committed.exists():
         pytest.skip(f"no committed {committed.relative_to(repo_root)}")

@@ -2,7 +2,7 @@
 with max_step = 1e-3 s is exactly 10^7 RK4 sub-steps, the most one
 fmi2DoStep attempts (crates/flexjoint-dynamics/src/physics/integrator.rs, MAX_SUBSTEPS). Prints the
 process CPU time and the wall time of each of three runs through fmpy's
-FMU2Slave, for the README's figure. A measurement, not a test.
+FMU2Slave, for the figure of docs/USING.md. A measurement, not a test.
 
 Usage: .venv/bin/python -m study.substep_limit_cost [path to FlexibleJoint.fmu]
 """

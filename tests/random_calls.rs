@@ -2,7 +2,7 @@
 //! long random sequences of calls with random arguments, good and bad, on up
 //! to three instances of random models at once, and checks every status
 //! against a reference model written here from the standard's state machine
-//! and the README's error policy (independently of src/: it uses only the
+//! and the error policy of docs/USING.md (independently of src/: it uses only the
 //! models' variable declarations).
 //!
 //! After every call the test checks: the status is the predicted one; the
@@ -180,7 +180,7 @@ fn sequence() -> impl Strategy<Value = Vec<Op>> {
 }
 
 // ---------------------------------------------------------------------------
-// The reference model: the standard's state machine and the README's policy
+// The reference model: the standard's state machine and the policy of docs/USING.md
 
 /// Where each function is allowed (FMI 2.0 co-simulation, reachable states).
 fn allowed(function: &str, state: InstanceState) -> bool {

@@ -178,3 +178,21 @@ fn the_parser_reads_section_and_item_references() {
     assert_eq!(references_after(" §3-§4, plus"), (vec!["3".to_string(), "4".to_string()], vec![]));
     assert_eq!(references_after(" §5: inside"), (vec!["5".to_string()], vec![]));
 }
+
+/// The README is a front door that quotes its figures: every row of a table
+/// in README.md is a line of one of the documents under docs/, where the
+/// figure is measured and explained, so a new measurement is written there
+/// and the README's quote, if it is stale, fails here.
+#[test]
+fn the_readme_quotes_its_tables_from_the_docs() {
+    let readme = std::fs::read_to_string(repository().join("README.md")).unwrap();
+    let docs: BTreeSet<String> = tracked_text_files()
+        .into_iter()
+        .filter(|(path, _)| path.starts_with("docs") && path.extension().is_some_and(|e| e == "md"))
+        .flat_map(|(_, text)| text.lines().map(str::to_string).collect::<Vec<_>>())
+        .collect();
+    let rows: Vec<&str> = readme.lines().filter(|line| line.starts_with('|')).collect();
+    assert!(rows.len() > 10, "only {} table rows in the README", rows.len());
+    let unquoted: Vec<&&str> = rows.iter().filter(|row| !docs.contains(**row)).collect();
+    assert!(unquoted.is_empty(), "README table rows found in no document under docs/:\n{unquoted:#?}");
+}

@@ -196,7 +196,7 @@ pub fn predict_set(
 }
 
 /// The communication point a step operation passes: the host's time, within
-/// the documented tolerance of it (README), far from it, or NaN.
+/// the documented tolerance of it (docs/USING.md), far from it, or NaN.
 pub fn communication_point(t: f64, point: u8) -> (f64, bool) {
     let tolerance = 1e-9 + 1e-12 * t.abs();
     let cp = match point {
