@@ -1,4 +1,4 @@
-"""The parameter sets of the closed-loop SSPs (SSV files, src/ssp.rs and
+"""The parameter sets of the closed-loop SSPs (SSV files, tools/package-fmus/src/ssp.rs and
 src/models/closed_loop.rs): each SSP binds its case's set and carries the
 others its controller has; a host loads one by name and really applies it.
 

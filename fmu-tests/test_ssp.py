@@ -88,7 +88,7 @@ def test_every_parameter_set_file_is_valid_ssp_1_0():
 
 def test_each_component_binds_its_file_of_the_cases_set(ssp):
     """By reference (source=...), as SSP 1.0's ParameterBinding allows; the
-    other sets are in resources/ but not bound (src/ssp.rs says why)."""
+    other sets are in resources/ but not bound (tools/package-fmus/src/ssp.rs says why)."""
     _, case, path = ssp
     tree = ssd_tree(path)
     with zipfile.ZipFile(path) as archive:

@@ -8,12 +8,12 @@
 //!   co-simulation exporter that knows nothing of flexible joints
 //!   (variables, XML, state machine, C API);
 //! - [`models`]: one adapter per FMU that declares its variables and binds
-//!   them to the physics or control code, and the closed-loop system;
-//! - [`ssp`]: a general SSP 1.0 writer (systems of FMUs, their connections
-//!   and parameter sets) that knows nothing of flexible joints either.
+//!   them to the physics or control code, and the closed-loop system.
+//!
+//! The packager (tools/package-fmus, its own crate so that this one links
+//! neither zip nor the dev host) writes the `.fmu` and `.ssp` files.
 
 pub mod models;
-pub mod ssp;
 
 pub use flexjoint_dynamics::{control, numbers, physics};
 
@@ -30,3 +30,7 @@ fmi_exporter::export_models!(
 pub fn registry() -> &'static [&'static fmi_exporter::ModelSpec] {
     fmi_exporter::registry::models()
 }
+
+/// The C header of the exported API, as build.rs wrote it with cbindgen
+/// (the packager copies it to `dist/include/`).
+pub const C_HEADER_PATH: &str = concat!(env!("OUT_DIR"), "/flexjoint_fmu.h");

@@ -164,7 +164,7 @@ def read_ssp(path: Path) -> SspCase:
                 for parameter_set in sets:
                     names.add(parameter_set.get("name"))
                     parameters += _parameters(parameter_set, component.get("name"))
-    (name,) = names  # one set per file: see src/ssp.rs
+    (name,) = names  # one set per file: see tools/package-fmus/src/ssp.rs
     return SspCase(
         path, root.find("ssd:System", NS).get("name"), name, float(experiment.get("startTime")), float(experiment.get("stopTime")),
         float(step.get("baseStepSize")), parameters,
@@ -174,7 +174,7 @@ def read_ssp(path: Path) -> SspCase:
 def parameter_set_files(path: Path) -> dict[str, dict[str, str]]:
     """Every parameter set the SSP carries, bound or not: set name ->
     component -> its SSV file in the archive. The files are
-    `resources/<set>.<Model>.ssv` (src/ssp.rs), so the component is the one
+    `resources/<set>.<Model>.ssv` (tools/package-fmus/src/ssp.rs), so the component is the one
     whose FMU is `resources/<Model>.fmu`."""
     with zipfile.ZipFile(path) as archive:
         root = etree.fromstring(archive.read("SystemStructure.ssd"))

@@ -40,6 +40,10 @@ pub use provenance::Provenance;
 pub use units::{BaseUnit, DisplayUnit, Unit};
 pub use variables::{Causality, Dependencies, Initial, Type, Variability, Variable};
 
+/// Whether this build has the feature `unchecked-floor` (a benchmark's
+/// instrument): a packager refuses to build with it.
+pub const UNCHECKED_FLOOR: bool = cfg!(feature = "unchecked-floor");
+
 /// The value reference type of FMI 2.0.
 pub type ValueReference = u32;
 

@@ -197,7 +197,7 @@ impl System {
 }
 
 /// The type element of a connector: `<ssc:Real unit="rad"/>`. Units refer
-/// to the SSD's <Units>.
+/// to the SSD's `<Units>`.
 fn type_element(out: &mut String, variable: &Variable) {
     let _ = write!(out, "<ssc:{}", variable.kind.name());
     if let Some(unit) = variable.unit {
@@ -416,8 +416,8 @@ mod tests {
         name: "Source",
         description: "test source",
         variables: Source::VARIABLES,
-        units: crate::models::units::UNITS,
-        provenance: &crate::models::PROVENANCE,
+        units: flexjoint_fmu::models::units::UNITS,
+        provenance: &flexjoint_fmu::models::PROVENANCE,
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
         capabilities: fmi_exporter::Capabilities::ALL,
         log_categories: &[],

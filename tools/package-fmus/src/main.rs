@@ -20,13 +20,13 @@
 //! `aarch64-linux`) of every `<out>/fmi3/<Model>.fmu` (not with `--fmi2-only`).
 
 // An FMU binary without its checks is a benchmark's instrument, never a
-// product (the feature's comment in Cargo.toml).
-#[cfg(feature = "unchecked-floor")]
-compile_error!(
+// product (the feature's comment in the root Cargo.toml).
+const _: () = assert!(
+    !fmi_exporter::UNCHECKED_FLOOR,
     "package-fmus does not build with the feature unchecked-floor: no .fmu may carry a binary without its checks"
 );
 
-use flexjoint_fmu::{models, ssp};
+use flexjoint_fmu::models;
 use fmi_exporter::fmi2::xml;
 use fmi_exporter::package::{Binary, Standard};
 use fmi_exporter::provenance::GenerationTime;
@@ -34,7 +34,9 @@ use fmi_exporter::{docs, package};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
+mod closed_loop;
 mod reference_runs;
+mod ssp;
 
 /// The FMI 2.0.1 and 3.0 standards' headers (2-clause BSD, Modelica
 /// Association), copied unchanged into `crates/fmi-exporter/src/fmi2/headers/`
@@ -113,7 +115,8 @@ fn run() -> Result<(), String> {
             fmi3_binaries.push(Binary { platform, library: binary.library });
         }
     }
-    let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // This crate is tools/package-fmus of the repository.
+    let repository = Path::new(env!("CARGO_MANIFEST_DIR")).ancestors().nth(2).expect("tools/package-fmus");
     let generated = generation_time(repository)?;
     println!("generation time {}", generated.iso8601());
     let write = |path: PathBuf, content: String| -> Result<(), String> {
@@ -151,7 +154,7 @@ fn run() -> Result<(), String> {
     // same file whichever SSP has it (a plant's case is the same for both
     // controllers).
     let mut parameter_sets: Vec<(String, String)> = Vec::new();
-    for (name, system) in models::closed_loop::all() {
+    for (name, system) in closed_loop::all() {
         let destination = out.join(name);
         ssp::write_ssp(&system, &out, &destination)?;
         println!("wrote {}", destination.display());
@@ -177,8 +180,8 @@ fn run() -> Result<(), String> {
             docs::variables_document(models::VARIABLES_DOCUMENT_PREAMBLE, flexjoint_fmu::registry()),
         )?;
     }
-    let header = Path::new(env!("OUT_DIR")).join("flexjoint_fmu.h");
-    std::fs::copy(&header, out.join("include/flexjoint_fmu.h")).map_err(|e| format!("{}: {e}", header.display()))?;
+    let header = Path::new(flexjoint_fmu::C_HEADER_PATH);
+    std::fs::copy(header, out.join("include/flexjoint_fmu.h")).map_err(|e| format!("{}: {e}", header.display()))?;
     // Our header includes the standard's type headers rather than redefining
     // the types; ship them beside it so that it compiles alone.
     for (standard, name) in STANDARD_HEADERS {

@@ -15,11 +15,12 @@
 //! the plant's initial motor state, so its q2, dq2 follow the plant's
 //! motor to within the coupling error (docs/DRIVE.md).
 
-use flexjoint_fmu::models::closed_loop::{self, CONTROLLERS, Case};
+use crate::closed_loop;
+use crate::ssp::System;
+use flexjoint_fmu::models::closed_loop::{CONTROLLER, CONTROLLERS, Case, PLANT};
 use flexjoint_fmu::models::{
     flexible_joint, flexible_joint_drive, reference, sliding_mode_controller, synergetic_controller,
 };
-use flexjoint_fmu::ssp::System;
 use fmi_exporter::ls_ref::{Comparison, Experiment, TimeSeries};
 use fmi_exporter::{Causality, ModelSpec, ssv};
 use fmi2_host::{Fmi, Fmu};
@@ -74,7 +75,7 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
     };
     let (source, description) = match spec.name {
         name if name == flexible_joint::SPEC.name => (
-            Some(Source { system: loop_of("Synergetic"), component: closed_loop::PLANT }),
+            Some(Source { system: loop_of("Synergetic"), component: PLANT }),
             format!(
                 "The plant from the initial state of the paper's {CASE} case, driven by the torque the synergetic \
                  controller (paper's gains) applied to it in that closed loop"
@@ -83,7 +84,7 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
         name if name == synergetic_controller::SPEC.name || name == sliding_mode_controller::SPEC.name => {
             let label = CONTROLLERS.iter().find(|c| c.model.name == name).expect("declared controller").label;
             (
-                Some(Source { system: loop_of(label), component: closed_loop::CONTROLLER }),
+                Some(Source { system: loop_of(label), component: CONTROLLER }),
                 format!(
                     "The controller with the paper's gains (its defaults), fed with the plant state and the reference it received \
                      in its own closed loop of the paper's {CASE} case"
@@ -92,7 +93,7 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
         }
         name if name == reference::SPEC.name => (None, "The reference with its default parameters".to_string()),
         name if name == flexible_joint_drive::SPEC.name => (
-            Some(Source { system: loop_of("Synergetic"), component: closed_loop::PLANT }),
+            Some(Source { system: loop_of("Synergetic"), component: PLANT }),
             format!(
                 "The drive coupled to nothing, from the plant's initial motor state of the paper's {CASE} case, fed with \
                  the torque the synergetic controller (paper's gains) applied to the plant in that closed loop and with \
@@ -142,7 +143,7 @@ pub fn experiment(spec: &'static ModelSpec) -> Result<Experiment, String> {
     let references = run_alone(spec, parameters.as_ref(), stimuli.as_ref(), e.start_time, interval, steps);
     // A controller's inputs are shipped held around each communication
     // point, the plant's over each step (PROCEDURE_HTML).
-    let held_around_points = source.as_ref().is_some_and(|s| s.component == closed_loop::CONTROLLER);
+    let held_around_points = source.as_ref().is_some_and(|s| s.component == CONTROLLER);
     let stimuli = stimuli.map(|series| with_jumps(series, if held_around_points { interval / 2.0 } else { 0.0 }));
     Ok(Experiment {
         name: "default",
