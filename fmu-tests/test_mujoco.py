@@ -16,12 +16,13 @@ import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from conftest import built, fmu_file  # noqa: E402
+from study import drive_coupling  # noqa: E402
 from study.arm_figures import render_animation, render_frames  # noqa: E402
 from study.cases import CASES, CONTROLLERS, scenario  # noqa: E402
 from study.closed_loop import run  # noqa: E402
 from study.metrics import BAND, settling_time  # noqa: E402
 from study.mujoco_coupling import (ActuatorControl, Coupling, FmuInstance, JointPosition, JointVelocity,  # noqa: E402
-                                   MappingError, Port, SensorValue)
+                                   MappingError, NonFiniteValue, Port, SensorValue)
 from study.mujoco_loops import ARM_MOVES, DriveFmu, JointLoop, coupling, run_arm, run_single_link  # noqa: E402
 from study.mujoco_models import (ARM, SINGLE_LINK, ArmParameters, arm_mjcf, plant_parameters,  # noqa: E402
                                  single_link_mjcf)
@@ -29,7 +30,7 @@ from study.mujoco_models import (ARM, SINGLE_LINK, ArmParameters, arm_mjcf, plan
 
 @pytest.fixture(scope="module", autouse=True)
 def fmus():
-    for name in ("Reference", "SynergeticController", "SlidingModeController", "FlexibleJoint"):
+    for name in ("Reference", "SynergeticController", "SlidingModeController", "FlexibleJoint", "FlexibleJointDrive"):
         built(fmu_file(name))
 
 
@@ -196,3 +197,88 @@ def test_a_joint_can_leave_its_rotor_to_a_drive_fmu():
     with pytest.raises(MappingError) as refused:
         coupling(rigid, [loop])
     assert "FMU instance 'drive': no file no/Drive.fmu" in str(refused.value), str(refused.value)
+
+
+# Measured (docs/LARGER_SYSTEMS.md, "The link rigid in MuJoCo, driven by the
+# FlexibleJointDrive FMU"): the SMC regulation case, rigid MuJoCo link + drive
+# FMU at 1 ms, differs from the FlexibleJoint loop by DRIVE_Q1_MEASURED rad in
+# q1: the coupling's first-order error (the link's motion held inside the
+# drive over each step, the spring torque held on the link), as with
+# study/drive_coupling.py's Python rigid link, from which it differs by
+# round-off only (measured PYTHON_LINK_MEASURED rad: the same exchange, the
+# same RK4 at 1 ms on the same link). The bound on the FlexibleJoint
+# difference is 1.5 times the measurement (test_drive.py's margin); the one
+# on the Python link's fails on any difference in the coupling itself (the
+# order of the exchange, a sign of tau_spring, a parameter not passed).
+DRIVE_Q1_MEASURED = 3.342e-4
+DRIVE_Q1_BOUND = 1.5 * DRIVE_Q1_MEASURED
+PYTHON_LINK_MEASURED = 2.1e-14
+PYTHON_LINK_BOUND = 1e-11  # Q1_BOUND's margin for round-off
+# The settling times: 2.161 s against FlexibleJoint's 2.155 s (measured: a
+# settling time is the last crossing of the band's edge, which q1 nears
+# slowly, so 3e-4 rad moves it by 6 steps); bound 10 ms.
+DRIVE_SETTLING_BOUND = 0.010
+
+
+def test_the_rigid_mujoco_link_on_the_drive_fmu_follows_flexible_joint():
+    case, controller = CASES["regulation"], "smc"
+    mj = run_single_link(plant_parameters(), case, controller, rotor="drive")
+    at = scenario(case, CONTROLLERS[controller])
+    fmu, python = run(at), drive_coupling.run(at)
+    assert np.array_equal(mj["time"], fmu["time"])
+    assert np.max(np.abs(mj["q1"] - fmu["q1"])) < DRIVE_Q1_BOUND
+    assert np.max(np.abs(mj["q1"] - python["q1"])) < PYTHON_LINK_BOUND
+    assert abs(settling_time(mj["time"], mj["q1"]) - settling_time(fmu["time"], fmu["q1"])) < DRIVE_SETTLING_BOUND
+
+
+# Measured (docs/LARGER_SYSTEMS.md, the arm with a FlexibleJointDrive FMU
+# per joint, synergetic controller with exact tracking): joint 1 settles at
+# 2.498 s, joint 2 at 3.152 s (the tendon arm's: 2.488 s, 3.176 s; the two
+# arms' q1 differ by at most 1.0e-3 / 3.9e-3 rad, the drives' first-order
+# exchange error at 1 ms), within 7.4e-4 rad of the target at 8 s. The same
+# margin of 0.3 s as ARM_SETTLING.
+DRIVE_ARM_SETTLING = (2.498, 3.152)
+
+
+def test_the_arm_on_drive_fmus_settles_where_the_measurement_says():
+    joints, result, _ = run_arm(ArmParameters(), plant_parameters(), "synergetic_exact", rotors="drive")
+    assert "joint1_drive.tau_spring" in result.series and "joint2_drive.tau_spring" in result.series
+    for series, move, measured in zip(joints, ARM_MOVES, DRIVE_ARM_SETTLING):
+        settled = settling_time(series["time"], series["q1"] - series["xd"])
+        assert settled is not None and settled < measured + 0.3, settled
+        assert abs(series["q1"][-1] - move.end) < BAND / 10
+        assert np.max(np.abs(series["tau"])) <= 10.0
+
+
+# MuJoCo's warning of a bad state, and what the coupling names.
+UNSTABLE_LINK = ("MuJoCo joint 'link': its state became non-finite or huge (mjWARN_BADQACC) in the step from "
+                 "t = 0.001 s to 0.002 s")
+
+
+@pytest.mark.parametrize("autoreset", [True, False])
+def test_a_mujoco_state_that_turns_huge_during_the_run_stops_it_naming_the_joint(autoreset, tmp_path, monkeypatch):
+    # The link joint given a stiffness of 1e9 N.m/rad under MuJoCo's explicit
+    # Euler at 1 ms: unstable from the start. By default MuJoCo resets the
+    # state it finds huge and carries on (which would hide the failure); with
+    # autoreset disabled it carries the huge state on. The coupling stops both.
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to MUJOCO_LOG.TXT in the working directory
+    xml = single_link_mjcf(plant_parameters(), integrator="Euler").replace(
+        '<joint name="link" type="hinge" axis="0 1 0"/>', '<joint name="link" type="hinge" axis="0 1 0" stiffness="1e9"/>')
+    if not autoreset:
+        xml = xml.replace('<flag contact="disable"/>', '<flag contact="disable" autoreset="disable"/>')
+    coupling = _link_coupling(model=mujoco.MjModel.from_xml_string(xml), initial_qpos={"link": 0.1, "rotor": 0.1})
+    with pytest.raises(NonFiniteValue) as stopped:
+        coupling.run(1.0)
+    assert UNSTABLE_LINK in str(stopped.value), str(stopped.value)
+
+
+def test_a_non_finite_value_at_a_connection_stops_the_run_naming_the_connection():
+    # A NaN in the model itself (the rotor's reference angle, qpos0), which
+    # no check of the mapping sees: it reaches the rotor's angle sensor at the
+    # first communication point, and the run stops before the controller gets it.
+    model = mujoco.MjModel.from_xml_path(str(SINGLE_LINK))
+    model.qpos0[model.joint("rotor").qposadr[0]] = float("nan")
+    with pytest.raises(NonFiniteValue) as stopped:
+        _link_coupling(model=model).run(0.01)
+    assert "'sensor.rotor_angle': not finite" in str(stopped.value) and "at t = 0 s" in str(stopped.value), \
+        str(stopped.value)

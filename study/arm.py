@@ -5,21 +5,28 @@ MuJoCo integrates, written to results/arm/:
   single_link.png: the paper's two cases on the MuJoCo link against our own
   FMU closed loop (study.closed_loop.run), and what MuJoCo's integrator and
   timestep contribute;
+- the same link rigid in MuJoCo, its rotor and spring the
+  FlexibleJointDrive FMU, against our FMU closed loop and against
+  study.drive_coupling's Python rigid link, at 1 ms and 0.1 ms (a table of
+  metrics.md);
 - arm_<controller>.csv, arm.png: the two-link arm's point-to-point task
-  under decentralized control; arm_snapshots.png (MuJoCo's offscreen
+  under decentralized control, each joint's rotor and spring the
+  FlexibleJointDrive FMU (arm_<controller>_tendon.csv: MuJoCo tendons); arm_snapshots.png (MuJoCo's offscreen
   renderer at a few instants) and arm.gif (an animation of one run);
 - payload_sweep.md/.json, payload_sweep.png: where decentralized control
   breaks as the payload grows;
 - metrics.md, metrics.json: all the tables.
 
 Run it as `python -m study.arm` from the repository root (or through
-scripts/arm, which builds the FMUs first). `--quick` runs a smaller sweep.
+scripts/arm, which builds the FMUs first). `--quick` runs a smaller sweep
+and the drive-driven link at 1 ms only.
 """
 from __future__ import annotations
 
 import os
 import sys
 import time
+from dataclasses import replace
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; before mujoco is imported
 
@@ -27,6 +34,7 @@ import numpy as np  # noqa: E402
 
 from study.arm_figures import arm_figure, render_animation, render_snapshots, single_link_figure, sweep_figure  # noqa: E402
 from study.cases import CASES, CONTROLLERS, scenario  # noqa: E402
+from study import drive_coupling  # noqa: E402
 from study.closed_loop import Scenario, run, start_value  # noqa: E402
 from study.metrics import BAND, saturated_time, settling_time  # noqa: E402
 from study.mujoco_loops import ARM_MOVES, ARM_STOP_TIME, run_arm, run_single_link, target  # noqa: E402
@@ -92,6 +100,39 @@ def single_link_comparison() -> dict:
     return {"runs": rows, "integration": integration}
 
 
+# The drive-driven link: the controllers of study/drive_coupling.py's table,
+# at its communication steps (0.1 ms: MuJoCo's timestep 0.1 ms too).
+DRIVE_CONTROLLERS = ("synergetic_paper", "smc")
+DRIVE_STEPS = (1e-3, 1e-4)
+
+
+def drive_link_comparison(steps=DRIVE_STEPS) -> list[dict]:
+    """Every case and DRIVE_CONTROLLERS on the rigid MuJoCo link driven by the
+    FlexibleJointDrive FMU, at each communication step, against the
+    FlexibleJoint loop and against the drive + Python rigid link loop
+    (study.drive_coupling.run), both at the same step."""
+    plant = plant_parameters()
+    rows = []
+    for case_name, case in CASES.items():
+        for key in DRIVE_CONTROLLERS:
+            for step in steps:
+                at = replace(scenario(case, CONTROLLERS[key]), step=step)
+                started = time.perf_counter()
+                mj = run_single_link(plant, case, key, rotor="drive", step=step)
+                wall = time.perf_counter() - started
+                fmu, python = run(at), drive_coupling.run(at)
+                rows.append({
+                    "case": case_name, "controller": key, "step_s": step,
+                    "max_abs_dq1_vs_fmu_rad": float(np.max(np.abs(mj["q1"] - fmu["q1"]))),
+                    "max_abs_dq2_vs_fmu_rad": float(np.max(np.abs(mj["q2"] - fmu["q2"]))),
+                    "max_abs_dtau_vs_fmu_Nm": float(np.max(np.abs(mj["tau"] - fmu["tau"]))),
+                    "max_abs_dq1_vs_python_link_rad": float(np.max(np.abs(mj["q1"] - python["q1"]))),
+                    "settling_mujoco_drive_s": case_settling(case_name, mj),
+                    "settling_fmu_s": case_settling(case_name, fmu), "wall_s": wall,
+                })
+    return rows
+
+
 def _fine(s):
     s.plant_parameters = {**s.plant_parameters, "max_step": FINE_MAX_STEP}
     return s
@@ -138,24 +179,46 @@ def steady_error_under_a_constant_torque(plant, torque: float = -1.0) -> dict:
     return {"torque_Nm": torque, "final_error_rad": errors}
 
 
+# The rotors of the arm's runs (the table, the pictures): one
+# FlexibleJointDrive FMU instance per joint; the tendon arm is run beside it;
+# the payload sweep's 24 runs use tendons (1.5 times faster, and what the
+# sweep measures is the arm's coupling, which they carry without the drive's
+# first-order exchange error). docs/LARGER_SYSTEMS.md, "Drive FMUs or MuJoCo
+# tendons", says why.
+ARM_ROTORS = "drive"
+COMPARED_ROTORS = "tendon"
+SWEEP_ROTORS = "tendon"
+
+
 def arm_runs(plant) -> tuple[dict, dict]:
     """The arm's task for every controller with the equivalent links at the
-    moves' end (keyed by controller), and for two at q* = REST (keyed
-    "<controller>@rest"); each run's CSV."""
+    moves' end (keyed by controller), for two at q* = REST (keyed
+    "<controller>@rest"), all with ARM_ROTORS, and for every controller with
+    COMPARED_ROTORS (keyed "<controller>+tendon"); each run's CSV."""
     arm = ArmParameters()
     metrics, runs = {}, {}
-    variants = [(key, None) for key in ARM_CONTROLLERS] + [(key, REST) for key in SWEEP_CONTROLLERS]
-    for key, q_star in variants:
-        name = key if q_star is None else f"{key}@rest"
-        joints, result, model = run_arm(arm, plant, key, q_star=q_star)
+    variants = ([(key, None, ARM_ROTORS) for key in ARM_CONTROLLERS]
+                + [(key, REST, ARM_ROTORS) for key in SWEEP_CONTROLLERS]
+                + [(key, None, COMPARED_ROTORS) for key in ARM_CONTROLLERS])
+    for key, q_star, rotors in variants:
+        name = key + ("" if q_star is None else "@rest") + ("" if rotors == ARM_ROTORS else f"+{rotors}")
+        joints, result, model = run_arm(arm, plant, key, q_star=q_star, rotors=rotors)
         tau_max = start_value(CONTROLLERS[key].fmu, "tau_max")
         runs[name] = (joints, result, model)
         metrics[name] = [joint_metrics(s, tau_max, move) for s, move in zip(joints, ARM_MOVES)]
         combined = {"time": joints[0]["time"]}
         for i, s in enumerate(joints, start=1):
             combined.update({f"joint{i}_{name}": v for name, v in s.items() if name != "time"})
-        write_csv(OUT / f"arm_{name.replace('@', '_at_')}.csv", combined)
+        write_csv(OUT / f"arm_{name.replace('@', '_at_').replace('+', '_')}.csv", combined)
     return metrics, runs
+
+
+def rotor_differences(runs: dict) -> dict:
+    """Per controller, joint: the largest |q1 difference| between the arm's
+    run with ARM_ROTORS and with COMPARED_ROTORS [rad]."""
+    return {key: [float(np.max(np.abs(a["q1"] - b["q1"])))
+                  for a, b in zip(runs[key][0], runs[f"{key}+{COMPARED_ROTORS}"][0])]
+            for key in ARM_CONTROLLERS}
 
 
 def payload_sweep(plant, payloads) -> list[dict]:
@@ -166,7 +229,8 @@ def payload_sweep(plant, payloads) -> list[dict]:
             for payload in payloads:
                 entry = {"controller": key, "tau_max_Nm": tau_max, "tau_max_label": tau_max_label, "payload_kg": payload}
                 try:
-                    joints, _, _ = run_arm(ArmParameters(payload=payload), plant, key, controller_parameters=extra)
+                    joints, _, _ = run_arm(ArmParameters(payload=payload), plant, key, controller_parameters=extra,
+                                           rotors=SWEEP_ROTORS)
                     entry["outcome"] = "completed"
                     entry["joints"] = [joint_metrics(s, tau_max, m) for s, m in zip(joints, ARM_MOVES)]
                 except Exception as error:  # a run that fails is a finding, not a crash of the job
@@ -208,11 +272,39 @@ def single_link_markdown(comparison: dict) -> str:
     ])
 
 
-def arm_markdown(metrics: dict, arm: ArmParameters, models) -> str:
+def drive_link_markdown(rows: list[dict]) -> str:
+    table = markdown_table(
+        ["Case", "Controller", "Step [ms]", "max abs(q1 - q1 FMU) [rad]", "max abs(q2 - q2 FMU) [rad]",
+         "max abs(tau - tau FMU) [N.m]", "max abs(q1 - q1 Python link) [rad]", "Settling MuJoCo + drive [s]",
+         "Settling FMU [s]", "Wall time [s]"],
+        [[r["case"], CONTROLLERS[r["controller"]].label, f"{1e3 * r['step_s']:g}", f"{r['max_abs_dq1_vs_fmu_rad']:.3e}",
+          f"{r['max_abs_dq2_vs_fmu_rad']:.3e}", f"{r['max_abs_dtau_vs_fmu_Nm']:.3e}",
+          f"{r['max_abs_dq1_vs_python_link_rad']:.1e}", number(r["settling_mujoco_drive_s"]),
+          number(r["settling_fmu_s"]), f"{r['wall_s']:.1f}"] for r in rows])
+    return "\n".join([
+        "## The link rigid in MuJoCo, driven by the FlexibleJointDrive FMU",
+        "",
+        "models/mujoco/flexible_joint_link.xml without its rotor, tendon and motor (`single_link_mjcf(external_rotor="
+        "True)`, RK4 at the communication step or 1 ms); the drive FMU's tau_spring on the link joint (qfrc_applied), "
+        "its q1, dq1 from the link joint, its tau from the controller. Against the FlexibleJoint loop and the drive + "
+        "Python rigid link loop (study/drive_coupling.py), both at the same communication step.",
+        "",
+        table,
+    ])
+
+
+def _arm_label(key: str) -> str:
+    controller = key.split("@")[0].split("+")[0]
+    rotors = key.split("+")[1] if "+" in key else ARM_ROTORS
+    return (CONTROLLERS[controller].label + (", q* = rest (0, 0)" if "@" in key else "")
+            + (", drive FMUs" if rotors == "drive" else ", MuJoCo tendons"))
+
+
+def arm_markdown(metrics: dict, arm: ArmParameters, models, differences: dict) -> str:
     rows = []
     for key, joints in metrics.items():
         for i, m in enumerate(joints, start=1):
-            label = CONTROLLERS[key.split("@")[0]].label + (", q* = rest (0, 0)" if "@" in key else "")
+            label = _arm_label(key)
             rows.append([label, str(i), number(m["settling_s"]), f"{m['peak_abs_error_rad']:.4f}",
                          f"{m['rms_error_rad']:.4f}", f"{m['peak_abs_error_after_move_rad']:.4f}",
                          f"{m['final_abs_error_rad']:.1e}", f"{m['peak_abs_tau_Nm']:.2f}",
@@ -229,7 +321,8 @@ def arm_markdown(metrics: dict, arm: ArmParameters, models) -> str:
         "",
         f"Arm (models/mujoco/two_link_arm.xml): a1 = {arm.a1:g} m, a2 = {arm.a2:g} m, point masses m1 = {arm.m1:g} kg "
         f"(link 1's end, with joint 2's motor), m2 = {arm.m2:g} kg (link 2's tip), payload {arm.payload:g} kg; each "
-        "joint FlexibleJoint's J and k, its spring a MuJoCo tendon. Task: point-to-point moves of the Reference "
+        f"joint FlexibleJoint's J and k, its rotor and spring {'a FlexibleJointDrive FMU instance' if ARM_ROTORS == 'drive' else 'a MuJoCo tendon'} "
+        f"(beside it: the same arm with {'MuJoCo tendons' if COMPARED_ROTORS == 'tendon' else 'drive FMUs'}). Task: point-to-point moves of the Reference "
         f"FMU (shape 2), {moves}; {ARM_STOP_TIME:g} s. Each joint's controller gets its equivalent single link at "
         "q* = the moves' end (study/mujoco_models.py, `equivalent_single_links`: inertia and gravity torque "
         "equal to the arm's there):",
@@ -240,6 +333,9 @@ def arm_markdown(metrics: dict, arm: ArmParameters, models) -> str:
         f"abs(e) < {BAND} rad to the end; at limit: time with abs(tau_cmd) > tau_max = 10 N.m.",
         "",
         table,
+        f"Largest abs(q1 {ARM_ROTORS} - q1 {COMPARED_ROTORS}) per joint (joint 1 / joint 2): "
+        + "; ".join(f"{CONTROLLERS[key].label}: {d[0]:.2e} / {d[1]:.2e} rad" for key, d in differences.items()) + ".",
+        "",
     ])
 
 
@@ -268,7 +364,7 @@ def sweep_markdown(entries: list[dict]) -> str:
     return "\n".join([
         "## Payload sweep: where decentralized control breaks",
         "",
-        "The arm's task with a payload at link 2's tip; each controller is given the equivalent single links "
+        f"The arm's task ({'drive FMUs' if SWEEP_ROTORS == 'drive' else 'MuJoCo tendons'}) with a payload at link 2's tip; each controller is given the equivalent single links "
         "of the arm with that payload (the coupling between the joints is what it does not know). First with "
         f"the FMUs' torque limit, then with it lifted to {LIFTED_TAU_MAX:g} N.m to separate the torque limit from "
         "the coupling. Joint 1 / joint 2.",
@@ -284,7 +380,9 @@ def main(argv: list[str]) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     plant = plant_parameters()
     comparison = single_link_comparison()
+    drive_link = drive_link_comparison(DRIVE_STEPS[:1] if quick else DRIVE_STEPS)
     arm_metrics, runs = arm_runs(plant)
+    differences = rotor_differences(runs)
     arm = ArmParameters()
     models = equivalent_single_links(arm, plant, target(ARM_MOVES))
     sweep = payload_sweep(plant, QUICK_PAYLOADS if quick else PAYLOADS)
@@ -299,10 +397,12 @@ def main(argv: list[str]) -> None:
 
     text = "\n".join(["# The controller FMUs on MuJoCo plants", "",
                       "Written by scripts/arm (study/arm.py); how it was measured: docs/LARGER_SYSTEMS.md.", "",
-                      single_link_markdown(comparison), arm_markdown(arm_metrics, arm, models),
+                      single_link_markdown(comparison), drive_link_markdown(drive_link),
+                      arm_markdown(arm_metrics, arm, models, differences),
                       disturbance_markdown(steady), sweep_markdown(sweep)])
     (OUT / "metrics.md").write_text(text)
-    write_json(OUT / "metrics.json", {"single_link": comparison, "arm": arm_metrics,
+    write_json(OUT / "metrics.json", {"single_link": comparison, "drive_link": drive_link, "arm": arm_metrics,
+                                      "arm_rotors": ARM_ROTORS, "arm_rotor_differences_rad": differences,
                                       "arm_models": [vars(m) for m in models], "payload_sweep": sweep,
                                       "steady_error_under_a_constant_torque": steady})
     print(text)

@@ -29,7 +29,11 @@ ends (MuJoCo's are SI: rad, rad/s, N.m for hinges; m, m/s, N for slides),
 two connections into one sink, a parameter or initial state that is not a
 finite number, a parameter outside the range its FMU declares, a step that is not a whole number of MuJoCo time steps, and
 an algebraic loop. A value that becomes non-finite during the run stops it
-with `NonFiniteValue` naming the connection and the time.
+with `NonFiniteValue` naming the connection and the time; so does a MuJoCo
+step after which MuJoCo found its state non-finite or huge (its warnings
+mjWARN_BADQPOS, BADQVEL, BADQACC: by default it then resets the state to
+the model's initial one and carries on, which would hide the failure),
+naming the joint.
 
 The master, at each communication point t: reads every source and sets
 every sink in the order of the connections' dependencies (an FMU output
@@ -409,6 +413,23 @@ class _Level:
             writer(data, row[column])
 
 
+# MuJoCo's warnings for a state it found non-finite or huge (it resets the
+# state then, unless the model disables autoreset).
+_BAD_STATE = {int(w): w.name for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                        mujoco.mjtWarning.mjWARN_BADQACC)}
+
+
+def _check_mujoco_state(model: mujoco.MjModel, data: mujoco.MjData, t: float, step: float) -> None:
+    """Raises NonFiniteValue if MuJoCo reported a bad state in the step from t."""
+    for warning, name in _BAD_STATE.items():
+        if data.warning[warning].number:
+            dof = int(data.warning[warning].lastinfo)
+            joint = model.joint(int(model.dof_jntid[dof])).name if 0 <= dof < model.nv else f"DOF {dof}"
+            raise NonFiniteValue(f"MuJoCo joint '{joint}': its state became non-finite or huge ({name}) in the "
+                                 f"step from t = {t:g} s to {t + step:g} s (MuJoCo resets a state it finds so, unless the model "
+                                 "disables autoreset)")
+
+
 @dataclass
 class Coupling:
     """A MuJoCo model and FMU instances co-simulated with a fixed
@@ -538,6 +559,7 @@ class Coupling:
                 if n == steps:
                     break
                 mujoco.mj_step(self.model, data, nstep=self.substeps)
+                _check_mujoco_state(self.model, data, t, self.step)
                 for fmu in fmus:
                     fmu.slave.doStep(currentCommunicationPoint=t, communicationStepSize=self.step)
             for fmu in fmus:

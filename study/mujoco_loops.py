@@ -3,10 +3,13 @@ models (study/mujoco_models.py) through study/mujoco_coupling.py: the
 paper's single flexible-joint link, and the two-link arm under decentralized
 control (one Reference and one controller instance per joint).
 
-Each joint's rotor is a `MujocoRotor` (a MuJoCo hinge, spring tendon and
-motor of the model). The coupling is written so that a joint's rotor can
-instead be a drive FMU (inputs tau, q1, dq1; outputs q2, dq2, tau_spring):
-see `joint_loop` and docs/LARGER_SYSTEMS.md, "Plugging in a drive FMU".
+Each joint's rotor is one of two kinds (`ROTORS`): "tendon", a
+`MujocoRotor` (a MuJoCo hinge, spring tendon and motor of the model, the
+spring integrated with the link), or "drive", a `DriveFmu` (an instance of
+the FlexibleJointDrive FMU: inputs tau, q1, dq1; outputs q2, dq2,
+tau_spring, which acts on the rigid MuJoCo link as a generalized force, the
+link's motion held over each communication step). docs/LARGER_SYSTEMS.md
+measures both.
 """
 from __future__ import annotations
 
@@ -18,7 +21,11 @@ from study.cases import CONTROLLERS, Case
 from study.closed_loop import DIST, REFERENCE, STATE
 from study.mujoco_coupling import (ActuatorControl, Coupling, CouplingResult, FmuInstance, JointForce,
                                    JointPosition, JointVelocity, Port, SensorValue)
-from study.mujoco_models import LinkPlant, single_link_mjcf, arm_mjcf, ArmParameters, equivalent_single_links
+from study.mujoco_models import (TIMESTEP, ArmParameters, LinkPlant, arm_mjcf, equivalent_single_links,
+                                 single_link_mjcf)
+
+# A joint's rotor and spring: MuJoCo's (hinge, tendon, motor) or a drive FMU's.
+ROTORS = ("tendon", "drive")
 
 
 @dataclass(frozen=True)
@@ -35,12 +42,16 @@ class DriveFmu:
     """A joint's rotor and spring as a drive FMU (inputs tau, q1, dq1;
     outputs q2, dq2, tau_spring), its tau_spring applied to the link joint
     as a generalized force. The model must have no rotor for that joint
-    (`single_link_mjcf(external_rotor=True)`, `arm_mjcf(external_rotors=)`).
-    Written for the FlexibleJointDrive FMU of issue 21; not yet run against
-    it (docs/LARGER_SYSTEMS.md, "Plugging in a drive FMU")."""
+    (`single_link_mjcf(external_rotor=True)`, `arm_mjcf(external_rotors=)`)."""
 
     parameters: dict = field(default_factory=dict)  # J, k, d, q2_0, dq2_0
     path: str | None = None  # default: dist/FlexibleJointDrive.fmu
+
+    @classmethod
+    def of(cls, J: float, k: float, d: float, q2_0: float, dq2_0: float) -> "DriveFmu":
+        """The drive of a joint whose rotor has inertia J, spring k, d, and
+        starts at (q2_0, dq2_0)."""
+        return cls({"J": J, "k": k, "d": d, "q2_0": q2_0, "dq2_0": dq2_0})
 
 
 @dataclass
@@ -137,19 +148,34 @@ def _joint_names(prefix: str) -> tuple[str, str]:
     return (f"link{index}", f"rotor{index}") if index else ("link", "rotor")
 
 
-def single_link_model(plant: LinkPlant, timestep: float | None = None, integrator: str | None = None) -> mujoco.MjModel:
+def _check_rotor(rotor: str) -> None:
+    if rotor not in ROTORS:
+        raise ValueError(f"rotor {rotor!r}: one of {', '.join(ROTORS)}")
+
+
+def single_link_model(plant: LinkPlant, timestep: float | None = None, integrator: str | None = None,
+                      external_rotor: bool = False) -> mujoco.MjModel:
     kwargs = {k: v for k, v in (("timestep", timestep), ("integrator", integrator)) if v is not None}
-    return mujoco.MjModel.from_xml_string(single_link_mjcf(plant, **kwargs))
+    return mujoco.MjModel.from_xml_string(single_link_mjcf(plant, external_rotor=external_rotor, **kwargs))
 
 
 def run_single_link(plant: LinkPlant, case: Case, controller: str, timestep: float | None = None,
-                    integrator: str | None = None) -> dict:
-    """A paper case with one controller on the MuJoCo link, in
-    study.closed_loop.run's series names."""
+                    integrator: str | None = None, rotor: str = "tendon", step: float = 1e-3) -> dict:
+    """A paper case with one controller on the MuJoCo link at the
+    communication step `step`, in study.closed_loop.run's series names. The
+    rotor and spring: MuJoCo's ("tendon") or the drive FMU's ("drive", the
+    link rigid in MuJoCo). MuJoCo's timestep defaults to the committed one,
+    or to `step` where that is shorter."""
+    _check_rotor(rotor)
     x0 = case.x0
-    loop = JointLoop("", "link", MujocoRotor("rotor", "motor"), controller, plant, case.reference)
-    result = coupling(single_link_model(plant, timestep, integrator), [loop],
-                      initial={"link": (x0[0], x0[1]), "rotor": (x0[2], x0[3])}).run(case.stop_time)
+    timestep = timestep if timestep is not None else min(TIMESTEP, step)
+    model = single_link_model(plant, timestep, integrator, external_rotor=rotor == "drive")
+    if rotor == "drive":
+        loop_rotor, initial = DriveFmu.of(plant.J, plant.k, plant.d, x0[2], x0[3]), {"link": (x0[0], x0[1])}
+    else:
+        loop_rotor, initial = MujocoRotor("rotor", "motor"), {"link": (x0[0], x0[1]), "rotor": (x0[2], x0[3])}
+    loop = JointLoop("", "link", loop_rotor, controller, plant, case.reference)
+    result = coupling(model, [loop], initial=initial, step=step).run(case.stop_time)
     return single_link_series(result)
 
 
@@ -176,12 +202,21 @@ ARM_STOP_TIME = 8.0
 
 
 def arm_loops(arm: ArmParameters, plant: LinkPlant, controller: str, moves=ARM_MOVES,
-              controller_parameters: dict | None = None, q_star=None) -> list[JointLoop]:
+              controller_parameters: dict | None = None, q_star=None, rotors: str = "tendon") -> list[JointLoop]:
     """Each joint's loop, its controller given the joint's equivalent single
-    link at q_star (default: where the moves end)."""
+    link at q_star (default: where the moves end); every joint's rotor of the
+    kind `rotors` (ROTORS; a drive starts at rest at its move's start)."""
+    _check_rotor(rotors)
     models = equivalent_single_links(arm, plant, target(moves) if q_star is None else q_star)
-    return [JointLoop(f"joint{i}_", f"link{i}", MujocoRotor(f"rotor{i}", f"motor{i}"), controller, models[i - 1],
-                      moves[i - 1].reference(), dict(controller_parameters or {}))
+    resolved = arm.resolved(plant)
+
+    def rotor(i: int):
+        if rotors == "tendon":
+            return MujocoRotor(f"rotor{i}", f"motor{i}")
+        return DriveFmu.of(resolved.J, resolved.k, resolved.d, moves[i - 1].start, 0.0)
+
+    return [JointLoop(f"joint{i}_", f"link{i}", rotor(i), controller, models[i - 1], moves[i - 1].reference(),
+                      dict(controller_parameters or {}))
             for i in (1, 2)]
 
 
@@ -191,15 +226,18 @@ def target(moves) -> tuple[float, ...]:
 
 
 def run_arm(arm: ArmParameters, plant: LinkPlant, controller: str, moves=ARM_MOVES, stop_time: float = ARM_STOP_TIME,
-            controller_parameters: dict | None = None,
-            q_star=None) -> tuple[list[dict], CouplingResult, mujoco.MjModel]:
-    """The arm's task under decentralized control: one series per joint (in
-    study.closed_loop.run's names), the raw result, and the model."""
-    model = mujoco.MjModel.from_xml_string(arm_mjcf(arm, plant))
+            controller_parameters: dict | None = None, q_star=None,
+            rotors: str = "tendon") -> tuple[list[dict], CouplingResult, mujoco.MjModel]:
+    """The arm's task under decentralized control, every joint's rotor of the
+    kind `rotors` (ROTORS): one series per joint (in study.closed_loop.run's
+    names), the raw result, and the model."""
+    drives = rotors == "drive"
+    model = mujoco.MjModel.from_xml_string(arm_mjcf(arm, plant, external_rotors=frozenset({1, 2} if drives else ())))
     initial = {}
     for i, move in enumerate(moves, start=1):
         initial[f"link{i}"] = (move.start, 0.0)
-        initial[f"rotor{i}"] = (move.start, 0.0)
-    loops = arm_loops(arm, plant, controller, moves, controller_parameters, q_star)
+        if not drives:
+            initial[f"rotor{i}"] = (move.start, 0.0)
+    loops = arm_loops(arm, plant, controller, moves, controller_parameters, q_star, rotors)
     result = coupling(model, loops, initial).run(stop_time)
     return [single_link_series(result, loop.name) for loop in loops], result, model
