@@ -18,8 +18,10 @@ MuJoCo integrates, written to results/arm/:
 - metrics.md, metrics.json: all the tables.
 
 Run it as `python -m study.arm` from the repository root (or through
-scripts/arm, which builds the FMUs first). `--quick` runs a smaller sweep
-and the drive-driven link at 1 ms only.
+scripts/arm, which builds the FMUs first). `--quick` runs a smaller sweep.
+`--short-steps` also runs the drive-driven link at 0.1 ms communication steps
+(its table in docs/LARGER_SYSTEMS.md; about 15 minutes more on a loaded
+2-core machine, so not by default).
 """
 from __future__ import annotations
 
@@ -101,7 +103,8 @@ def single_link_comparison() -> dict:
 
 
 # The drive-driven link: the controllers of study/drive_coupling.py's table,
-# at its communication steps (0.1 ms: MuJoCo's timestep 0.1 ms too).
+# at its communication steps (0.1 ms, with --short-steps: MuJoCo's timestep
+# 0.1 ms too).
 DRIVE_CONTROLLERS = ("synergetic_paper", "smc")
 DRIVE_STEPS = (1e-3, 1e-4)
 
@@ -380,7 +383,7 @@ def main(argv: list[str]) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     plant = plant_parameters()
     comparison = single_link_comparison()
-    drive_link = drive_link_comparison(DRIVE_STEPS[:1] if quick else DRIVE_STEPS)
+    drive_link = drive_link_comparison(DRIVE_STEPS if "--short-steps" in argv else DRIVE_STEPS[:1])
     arm_metrics, runs = arm_runs(plant)
     differences = rotor_differences(runs)
     arm = ArmParameters()
