@@ -17,6 +17,12 @@ fn main() {
         .find(|line| line.starts_with("Copyright"))
         .expect("LICENSE has a Copyright line");
     println!("cargo:rustc-env=FLEXJOINT_COPYRIGHT={copyright}");
+    // Rust's libc crate asks every macOS binary to load libiconv, which the
+    // FMU library never calls: the linker drops the dylibs nothing binds to,
+    // so the library loads libSystem only (fmu-tests/test_macos.py).
+    if std::env::var("CARGO_CFG_TARGET_VENDOR").as_deref() == Ok("apple") {
+        println!("cargo:rustc-cdylib-link-arg=-Wl,-dead_strip_dylibs");
+    }
     let config = cbindgen::Config::from_file(format!("{crate_dir}/cbindgen.toml")).expect("cbindgen.toml is valid");
     cbindgen::Builder::new()
         // The exported functions are the exporter crate's; this crate only
