@@ -2,7 +2,7 @@
 //! functions, as a host would, for a memory checker:
 //! instantiate, set up, initialize (with parameters), step, save the FMU
 //! state, step on, restore it, serialize and deserialize it, a refused call
-//! (logged), terminate, free. The cycles rotate over the four models. The
+//! (logged), terminate, free. The cycles rotate over every model of the binary. The
 //! host is the workspace's one test host (crates/fmi2-host) with its C
 //! logger, so valgrind also checks how the messages are read.
 //!
@@ -37,6 +37,7 @@ fn cycle(n: usize) -> usize {
     let (parameter, value) = match spec.name {
         "FlexibleJoint" => ("q1_0", 0.3),
         "Reference" => ("omega", 2.0),
+        "FlexibleJointDrive" => ("q2_0", 0.3),
         _ => ("Ts", 0.005),
     };
     fmu.initialize(0.0, &[(parameter, value)]);
