@@ -263,9 +263,15 @@ pub fn fuzz_model_laws(input: &[u8]) {
     fmu.enter_initialization_mode();
     let tunable: Vec<&Variable> =
         spec.variables.iter().filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input)).collect();
+    // The sub-step cap in force, as the setters left it: reading it back
+    // could be refused (an output the accepted inputs make infinite, the
+    // drive's tau_spring from q1 = 1.8e308, refuses every read).
+    let mut max_step = spec.variable_named("max_step").map(|v| v.start.unwrap_or(0.0));
     for v in &tunable {
         let x = bytes.value(v);
-        set(&fmu, v, x);
+        if set(&fmu, v, x) == fmi2OK && v.name == "max_step" {
+            max_step = Some(x);
+        }
     }
     let start = fmu.log.len();
     // SAFETY: `c` is live.
@@ -276,7 +282,6 @@ pub fn fuzz_model_laws(input: &[u8]) {
     }
     check_outputs(&fmu, "after initialization");
     let inputs: Vec<&Variable> = tunable.iter().copied().filter(|v| v.causality == Causality::Input).collect();
-    let max_step = spec.variable_named("max_step").map(|_| fmu.get_reals(&["max_step"])[0]);
     let mut substeps = 0.0;
     for _ in 0..MAX_STEPS {
         if bytes.is_empty() {
@@ -311,8 +316,9 @@ pub fn fuzz_model_laws(input: &[u8]) {
     }
 }
 
-/// Sets `v` to `x` with the setter of its type: fmi2OK, or a logged fmi2Error.
-fn set(fmu: &Fmu, v: &Variable, x: f64) {
+/// Sets `v` to `x` with the setter of its type: fmi2OK, or a logged
+/// fmi2Error, which it returns.
+fn set(fmu: &Fmu, v: &Variable, x: f64) -> fmi2Status {
     let vr = [v.value_reference];
     let start = fmu.log.len();
     // SAFETY: one value reference and one value of the setter's type.
@@ -325,6 +331,7 @@ fn set(fmu: &Fmu, v: &Variable, x: f64) {
     };
     refusal_explained(fmu, status, start, "fmi2Set*");
     assert!(matches!(status, fmi2OK | fmi2Error), "setting {} to {x} answered {status:?}", v.name);
+    status
 }
 
 /// A refusal comes with a message through the logger.
