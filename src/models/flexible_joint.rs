@@ -59,9 +59,8 @@ declare_variables! {
         DerQ1 = Variable::real("der(q1)", "Time derivative of q1").derivative_of(Q1_NAME).unit("rad/s"),
         DerDq1 = Variable::real("der(dq1)", "Time derivative of dq1 (link angular acceleration)")
             .derivative_of(DQ1_NAME).unit("rad/s2"),
-        DerQ2 = Variable::real("der(q2)", "Time derivative of q2").derivative_of(Q2_NAME).unit("rad/s"),
-        DerDq2 = Variable::real("der(dq2)", "Time derivative of dq2 (motor angular acceleration)")
-            .derivative_of(DQ2_NAME).unit("rad/s2"),
+        DerQ2 = DER_Q2,
+        DerDq2 = DER_DQ2,
     }
 }
 
@@ -74,11 +73,18 @@ pub(super) const STIFFNESS: Variable =
 pub(super) const MOTOR_TORQUE: Variable =
     Variable::real("tau", "Motor torque applied to the motor shaft, held over each step").input(0.0).unit("N.m");
 
-// The state variables' names, which their derivatives refer to.
-const Q1_NAME: &str = "q1";
-const DQ1_NAME: &str = "dq1";
-const Q2_NAME: &str = "q2";
-const DQ2_NAME: &str = "dq2";
+// The state variables' names, which their derivatives refer to (the drive
+// FMU's q1, dq1 inputs and q2, dq2 states carry the same names).
+pub(super) const Q1_NAME: &str = "q1";
+pub(super) const DQ1_NAME: &str = "dq1";
+pub(super) const Q2_NAME: &str = "q2";
+pub(super) const DQ2_NAME: &str = "dq2";
+/// The motor's state derivatives, which the drive FMU declares alike.
+pub(super) const DER_Q2: Variable =
+    Variable::real("der(q2)", "Time derivative of q2").derivative_of(Q2_NAME).unit("rad/s");
+pub(super) const DER_DQ2: Variable = Variable::real("der(dq2)", "Time derivative of dq2 (motor angular acceleration)")
+    .derivative_of(DQ2_NAME)
+    .unit("rad/s2");
 
 pub static SPEC: ModelSpec = ModelSpec {
     name: "FlexibleJoint",

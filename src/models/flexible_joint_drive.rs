@@ -5,7 +5,9 @@
 //! RK4 with the inputs held over each communication step.
 
 use super::common::parameter;
-use super::flexible_joint::{DQ2_0, MOTOR_INERTIA, MOTOR_TORQUE, Q2_0, STIFFNESS};
+use super::flexible_joint::{
+    DER_DQ2, DER_Q2, DQ1_NAME, DQ2_0, DQ2_NAME, MOTOR_INERTIA, MOTOR_TORQUE, Q1_NAME, Q2_0, Q2_NAME, STIFFNESS,
+};
 use crate::physics::{DriveParams, DriveState, LinkMotion, Rk4};
 use fmi_exporter::declare_variables;
 use fmi_exporter::model::DefaultExperiment;
@@ -34,16 +36,10 @@ declare_variables! {
         ).unit("s").display_unit("ms"),
         Q2Start = Q2_0,
         Dq2Start = DQ2_0,
-        DerQ2 = Variable::real("der(q2)", "Time derivative of q2").derivative_of(Q2_NAME).unit("rad/s"),
-        DerDq2 = Variable::real("der(dq2)", "Time derivative of dq2 (motor angular acceleration)")
-            .derivative_of(DQ2_NAME).unit("rad/s2"),
+        DerQ2 = DER_Q2,
+        DerDq2 = DER_DQ2,
     }
 }
-
-const Q1_NAME: &str = "q1";
-const DQ1_NAME: &str = "dq1";
-const Q2_NAME: &str = "q2";
-const DQ2_NAME: &str = "dq2";
 
 pub static SPEC: ModelSpec = ModelSpec {
     name: "FlexibleJointDrive",
