@@ -253,7 +253,9 @@ def full_study(workers: int = 2) -> dict:
         status = study.main(["--full", "--no-report", "--workers", str(workers), "--out", out])
         elapsed = time.perf_counter() - started
         os.environ.pop("FLEXJOINT_MASTER")
-        runs = len(study.store.read_all(Path(out), study.build_design(study.SIZES["full"])))
+        table = study.store.read_all(Path(out), study.build_design(study.SIZES["full"]))
+        runs = table.num_rows
+        cpu = float(sum(table.column("cpu_s").to_pylist()))  # each run's own CPU time (runner.py)
     if status != 0:
         raise RuntimeError(f"the full study failed (status {status})")
     return {"workers": workers, "runs": runs, "elapsed_s": elapsed, "runs_per_min": 60 * runs / elapsed,
