@@ -178,7 +178,7 @@ C_HOST_BUILD = (
     "cargo build --release --lib --features unchecked-floor --target-dir target/bench-floor && "
     ".venv/bin/python benches/c_host/prepare.py target/bench/c_host_unchecked "
     "--binary target/bench-floor/release/libflexjoint_fmu.so && "
-    "cc -O3 -Idist/include -o target/bench/closed_loop_cost benches/c_host/closed_loop_cost.c -ldl -lm"
+    "cc -O3 -Idist/native/include -o target/bench/closed_loop_cost benches/c_host/closed_loop_cost.c -ldl -lm"
 )
 # Issue 15: the closed loop from a C host within this factor of plain C.
 C_HOST_TARGET = 1.5

@@ -19,7 +19,10 @@ three FMUs):
 4. runs per minute on a Dask LocalCluster of 1 and of 2 worker processes
    (one thread each), from submission to the last result, after a warm-up
    task per worker, with each master;
-5. the full study (`python -m study.robustness --full`, 23,844 runs) on a
+5. the NumPy peer (study/robustness/numpy_peer.py): the same closed loop
+   without FMUs, vectorized in NumPy over a batch of runs, in one process,
+   in wall time and in this thread's CPU time, beside the native master;
+6. the full study (`python -m study.robustness --full`, 23,844 runs) on a
    LocalCluster of 2 workers with the native master, from start to the
    last part written (`--no-full-study` skips it).
 
@@ -43,6 +46,7 @@ from ctypes import c_double, c_int, c_size_t, c_void_p
 from study.closed_loop import REPO, ClosedLoop, initialize, run
 from study.native_master import NativeClosedLoop, available
 from study.output import markdown_table
+from study.robustness import numpy_peer
 from study.robustness.design import RunSpec, Task, lhs_deviations
 from study.robustness.runner import metrics_of, run_one, run_task, scenario_of, torque_limit
 
@@ -100,6 +104,25 @@ def master_comparison(runs: int) -> list[dict]:
                        native_study_run_s=statistics.median(with_metrics),
                        native_study_run_cpu_s=statistics.median(study_cpu))
         rows.append(row)
+    return rows
+
+
+def numpy_peer_comparison(batch: int) -> list[dict]:
+    """Runs per minute of the NumPy peer: one batch of `batch` regulation
+    runs of each controller (the Latin hypercube of master_comparison's
+    runs, repeated), stepped together, with every series kept as the
+    masters keep them (float64, steps + 1 rows per run)."""
+    rows = []
+    for key, controller in CONTROLLERS.items():
+        specs = regulation_specs(key, batch)
+        runs = numpy_peer.batch_of([scenario_of(spec) for spec in specs])
+        wall, cpu = time.perf_counter(), time.thread_time()
+        series = numpy_peer.run_batch(runs)
+        wall, cpu = time.perf_counter() - wall, time.thread_time() - cpu
+        kept = sum(values.nbytes for values in series.values())
+        del series
+        rows.append({"controller": key, "batch": batch, "wall_s": wall, "cpu_s": cpu,
+                     "runs_per_min": 60 * batch / wall, "runs_per_min_cpu": 60 * batch / cpu, "series_bytes": kept})
     return rows
 
 
@@ -262,17 +285,49 @@ def full_study(workers: int = 2) -> dict:
             "runs_cpu_s": cpu}
 
 
+def peer_section(peer: list[dict], masters: list[dict], batch: int, load: tuple) -> list[str]:
+    """The report's lines on the NumPy peer beside the native master."""
+    native_cpu = {r["controller"]: 60 / r["native_study_run_cpu_s"] for r in masters}
+    floor_cpu = {r["controller"]: 60 / r["native_floor_cpu_s"] for r in masters}
+    beaten = [r["controller"] for r in peer if native_cpu[r["controller"]] > r["runs_per_min_cpu"]]
+    return [
+        "",
+        "## The NumPy peer",
+        "",
+        "The same closed loop without FMUs (study/robustness/numpy_peer.py: the plant, the laws, the reference and "
+        "RK4 of crates/flexjoint-dynamics in the same order of operations, its series equal to the FMUs' "
+        f"(fmu-tests/test_numpy_peer.py)), vectorized in NumPy over a batch of {batch:,} regulation "
+        "runs, one batch per controller in this process, every series kept "
+        f"({peer[0]['series_bytes'] / 2**20:,.0f} MiB per batch). Load average {load[0]:.1f} after it.",
+        "",
+        markdown_table(["controller", "batch", "NumPy peer [runs/min]", "NumPy peer, CPU time [runs/min]",
+                        "native study run, CPU time [runs/min]", "native floor, CPU time [runs/min]",
+                        "native study run / peer (CPU time)"],
+                       [[r["controller"], f"{r['batch']:,}", f"{r['runs_per_min']:,.0f}", f"{r['runs_per_min_cpu']:,.0f}",
+                         f"{native_cpu[r['controller']]:,.0f}", f"{floor_cpu[r['controller']]:,.0f}",
+                         f"{native_cpu[r['controller']] / r['runs_per_min_cpu']:.2f}x"] for r in peer]),
+        f"The native master beats the NumPy peer (CPU time per run) for {len(beaten)} of {len(peer)} controllers"
+        + (f" ({', '.join(beaten)})." if beaten else ".")
+        + " The peer's cost per run falls with the batch (NumPy's cost per operation is shared by the batch's "
+        "runs) and its memory grows with it; the native master's cost is the same for one run as for many.",
+    ]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=int, default=40, help="runs per controller (serial), x 4 for the Dask figure")
     parser.add_argument("--out", type=Path, default=REPO / "results" / "robustness_bench.md")
     parser.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    parser.add_argument("--peer-batch", type=int, default=2048,
+                        help="runs per batch of the NumPy peer (its series take 0.7 MB per run)")
     parser.add_argument("--no-full-study", action="store_true", help="skip the full study's timing")
     arguments = parser.parse_args(argv)
     if not available():
         raise SystemExit("the native master (flexjoint_batch) is not installed: run scripts/setup-python")
     load_before = os.getloadavg()
     masters = master_comparison(arguments.runs)
+    peer = numpy_peer_comparison(arguments.peer_batch)
+    load_peer = os.getloadavg()
     split = time_split()
     hosts = other_hosts()
     scaling = dask_scaling(4 * arguments.runs, 10, "python")
@@ -284,7 +339,7 @@ def main(argv=None) -> int:
     report = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
                           "python": platform.python_version(), "load_average_before": load_before,
                           "load_average_after": load_after},
-              "masters": masters, "split": split, "other_hosts": hosts, "dask": scaling,
+              "masters": masters, "numpy_peer": peer, "load_average_after_numpy_peer": load_peer, "split": split, "other_hosts": hosts, "dask": scaling,
               "dask_native": native_scaling, "full_study": full,
               "load_average_after_python_dask": load_python_dask, "load_average_after_native_dask": load_native_dask}
     us = 1e6
@@ -344,6 +399,7 @@ def main(argv=None) -> int:
             f"({verdict(full['elapsed_s'] < GOAL_FULL_STUDY_S)}; load average {load_after[0]:.1f} after it). The runs "
             f"themselves took {full['runs_cpu_s']:.0f} s of CPU time in all, {full['runs_cpu_s'] / full['workers']:.0f} s "
             f"per worker: the study's floor on {full['workers']} cores of its own, Dask's cost per task aside.")
+    lines += peer_section(peer, masters, arguments.peer_batch, load_peer)
     lines += [
         "",
         "## One process",
