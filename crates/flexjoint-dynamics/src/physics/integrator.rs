@@ -108,16 +108,32 @@ impl Rk4 {
         }
         // h / 1 is h: no division for the common single sub-step.
         let dt = if n == 1 { h } else { h / n as f64 };
-        let mut y = *x;
-        for _ in 0..n {
+        // The first sub-step outside the loop: the common single sub-step is
+        // then straight-line code, without the loop's set-up (callgrind:
+        // benches/c_host/instructions.py, BENCHMARKS.md).
+        let mut y = rk4_substep(x, dt, &f);
+        if !all_finite(&y) {
+            return Err(StepError::NonFiniteState);
+        }
+        for _ in 1..n {
             y = rk4_substep(&y, dt, &f);
-            if !y.iter().all(|v| v.is_finite()) {
+            if !all_finite(&y) {
                 return Err(StepError::NonFiniteState);
             }
         }
         *x = y;
         Ok(())
     }
+}
+
+/// Whether every component is finite, in a few instructions: v * 0 is ±0
+/// for a finite v and NaN for an infinite or NaN one, and a sum of ±0 is ±0,
+/// which equals 0; any NaN makes the sum NaN, which does not. (The same
+/// answer as `iter().all(is_finite)`, without a compare and branch per
+/// component; it cannot overflow, unlike a sum of the values themselves.)
+#[inline]
+fn all_finite<const N: usize>(y: &[f64; N]) -> bool {
+    y.iter().fold(0.0, |sum, v| sum + v * 0.0) == 0.0
 }
 
 #[inline]
@@ -133,6 +149,34 @@ fn rk4_substep<const N: usize>(y: &[f64; N], dt: f64, f: &impl Fn(&[f64; N]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_agrees_with_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for &a in &specials {
+            for &b in &specials {
+                for &c in &specials {
+                    for &d in &[0.0, f64::MAX, f64::NAN, f64::NEG_INFINITY] {
+                        let y = [a, b, c, d];
+                        assert_eq!(all_finite(&y), y.iter().all(|v| v.is_finite()), "{y:?}");
+                    }
+                }
+            }
+        }
+    }
     use crate::physics::{FlexibleJointParams, State};
 
     /// Integrates the free paper case from x0 over `duration` in steps of `h`.
