@@ -192,8 +192,9 @@ COMMANDS = {
         "--unchecked target/bench/c_host_unchecked"
     ),
     "c_host_instructions": (
+        "cargo build --release -p flexjoint-dynamics --example direct_loop && "
         ".venv/bin/python benches/c_host/instructions.py target/bench/closed_loop_cost target/bench/c_host "
-        "target/bench/c_host_instructions.json target/bench/c_host_unchecked"
+        "target/bench/c_host_instructions.json target/bench/c_host_unchecked --direct target/release/examples/direct_loop"
     ),
     "perf": (
         "perf record -F 4999 -o target/bench/perf-loop.data <the step_cost executable, from cargo bench --bench "
@@ -279,6 +280,8 @@ class Data:
         self.counts, self.cost, self.host, self.c_host = (
             read(n) for n in ("step_counts.json", "step_cost.json", "host_cost.json", "c_host.json")
         )
+        direct_path = directory / "direct_loop.json"  # crates/flexjoint-dynamics/examples/direct_loop.rs, timed
+        self.direct_loop = json.loads(direct_path.read_text()) if direct_path.exists() else None
         instructions_path = directory / "c_host_instructions.json"
         self.instructions = json.loads(instructions_path.read_text()) if instructions_path.exists() else None
         self.perf = perf_categories(directory / "perf-loop.txt")
@@ -483,6 +486,7 @@ VARIANT_NAMES = {
     "plain_c_law_first": "plain C -O3, law first",
     "gauss_seidel_fmi3": "Gauss-Seidel, through FMI 3.0",
     "gauss_seidel_unchecked": "Gauss-Seidel, no checks",
+    "direct_rust": "direct Rust, no FMI",
 }
 
 
@@ -505,7 +509,7 @@ def instruction_parts(d: Data) -> str:
     parts = list(d.instructions["controllers"]["synergetic"]["gauss_seidel"]["per_step_by_part"])
     rows = []
     for key, fmu in LAWS:
-        for variant in ("gauss_seidel", "gauss_seidel_unchecked", "plain_c"):
+        for variant in ("gauss_seidel", "gauss_seidel_unchecked", "direct_rust", "plain_c"):
             if variant in d.instructions["controllers"][key]:
                 by_part = d.instructions["controllers"][key][variant]["per_step_by_part"]
                 rows.append([fmu, VARIANT_NAMES[variant]] + [f"{by_part[p]:,.0f}" for p in parts])
@@ -517,6 +521,59 @@ def instruction_parts(d: Data) -> str:
         "exported functions reach through the model's virtual calls), and libm (the sines and cosines, the same "
         "calls as plain C's):\n\n" + table(["controller", "variant"] + parts, rows) + "\n\n"
         + why_missed(d.c_host, d.instructions, LAWS)
+        + science_alone(d)
+    )
+
+
+def science_alone(d: Data) -> str:
+    """The closed loop in the science crate's Rust without FMI, beside plain
+    C: what the arithmetic of flexjoint-dynamics costs by itself."""
+    counted = {key: d.instructions["controllers"][key] for key, _ in LAWS}
+    if not all("direct_rust" in v for v in counted.values()):
+        return ""
+
+    def each(text) -> str:
+        return " and ".join(text(key) for key, _ in LAWS)
+
+    own = {key: v["direct_rust"]["per_step_by_part"] for key, v in counted.items()}
+    plain = {key: v["plain_c"]["per_step_by_part"] for key, v in counted.items()}
+    text = (
+        "\n\n**The science alone.** The same closed loop in the Rust of `flexjoint-dynamics` without FMI "
+        "(`crates/flexjoint-dynamics/examples/direct_loop.rs`: the crate's `Trajectory::sample`, the law's `compute` "
+        "and `Rk4::step` in one loop, as plain C has them, the parameters run-time values) executes "
+        + each(lambda k: f"{counted[k]['direct_rust']['per_step']:,.0f}")
+        + " instructions per step (synergetic and sliding mode), "
+        + each(lambda k: f"{counted[k]['direct_rust']['ratio']:.2f}×")
+        + " plain C's: its own code "
+        + each(lambda k: f"{own[k]['host loop']:,.0f}")
+        + " against plain C's "
+        + each(lambda k: f"{plain[k]['host loop']:,.0f}")
+        + " (the same arithmetic and the same spills around the libm calls; what is more is LLVM's packing of pairs "
+        "of values into vector registers, which GCC's plain C does without, and the compares and branches of RK4's "
+        "finiteness check, its sub-step loop and the law's and the trajectory's variants), libm "
+        + each(lambda k: f"{own[k]['libm and libc']:,.0f}")
+        + " against "
+        + each(lambda k: f"{plain[k]['libm and libc']:,.0f}")
+        + " (the same sines; the reference's `sin_cos` is glibc's `sincos`, where plain C's compiler calls `sin` "
+        "and `cos`)"
+    )
+    if d.direct_loop:
+        timed = {key: d.c_host["controllers"][key]["plain_c"] for key, _ in LAWS}
+        same = all(d.direct_loop[k]["final_q1"] == timed[k]["final_q1"] for k, _ in LAWS)
+        text += (
+            f". Timed in a run of its own (best of {d.direct_loop['synergetic']['rounds']} rounds of "
+            f"{d.direct_loop['synergetic']['steps']:,} steps): "
+            + each(lambda k: f"{ns(d.direct_loop[k]['best_ns'])} ({d.direct_loop[k]['best_ns'] / timed[k]['best_ns']:.2f}×)")
+            + " against the C host's plain C best above, "
+            + ("with the same final q1 to the last bit" if same else "**with another final q1 than plain C's**")
+        )
+    models = counted["synergetic"]["gauss_seidel"]["per_step_by_part"]["models"]
+    return text + (
+        ". So the science is not where the FMUs' step loses most: the models' "
+        f"{models:,.0f} instructions (synergetic) against the science's {own['synergetic']['host loop']:,.0f} are the "
+        "adapters between the value store and the laws (reading the inputs and parameters by index, writing every "
+        "output, the plant's choice of solver, the sampled controller's wrapper) and the split of one loop into "
+        "separate calls, which spill every live value around each call."
     )
 
 

@@ -10,9 +10,13 @@ runs one round under
 instructions executed inside that loop (the FMI calls and everything under
 them, or the plain C arithmetic) are counted, and divides by the steps of
 the round; and splits each count by the part of the code that executes it
-(the host's loop, the FMI layer, the models, libm). Writes JSON.
+(the host's loop, the FMI layer, the models, libm). With --direct, also the
+same closed loop in the science crate's Rust without FMI
+(crates/flexjoint-dynamics/examples/direct_loop.rs, its function
+`direct_loop`), as the variant "direct_rust": what the science alone costs
+beside plain C. Writes JSON.
 
-Usage: instructions.py <closed_loop_cost binary> <fmu-dir> <out.json> [<unchecked-dir>]
+Usage: instructions.py <closed_loop_cost binary> <fmu-dir> <out.json> [<unchecked-dir>] [--direct <direct_loop binary>]
 """
 from __future__ import annotations
 
@@ -112,7 +116,26 @@ def count(binary: str, fmu_dir: str, controller: str, function: str) -> tuple[in
         return int(totals.group(1)), steps, parts
 
 
-def main(binary: str, fmu_dir: str, output: Path, unchecked_dir: str | None) -> None:
+def count_direct(binary: str, controller: str) -> tuple[int, int, dict[str, int]]:
+    """As `count`, for the direct_loop example (its own loop function is its
+    "host loop": the science crate's code, inlined into it)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "callgrind.out"
+        run = subprocess.run(
+            ["valgrind", "--tool=callgrind", "--toggle-collect=direct_loop::direct_loop*", f"--callgrind-out-file={out}",
+             binary, controller],
+            capture_output=True, text=True, check=True,
+        )
+        steps = json.loads(run.stdout)["steps"]
+        text = out.read_text()
+        totals = re.search(r"^(?:summary|totals):\s*(\d+)", text, re.MULTILINE)
+        if not totals:
+            raise SystemExit("no instruction count in the callgrind output for direct_loop")
+        parts = self_costs(text, binary)
+        return int(totals.group(1)), steps, parts
+
+
+def main(binary: str, fmu_dir: str, output: Path, unchecked_dir: str | None, direct: str | None = None) -> None:
     if not shutil.which("valgrind"):
         raise SystemExit("valgrind is not installed")
     version = subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()
@@ -130,6 +153,14 @@ def main(binary: str, fmu_dir: str, output: Path, unchecked_dir: str | None) -> 
                 "per_step": instructions / steps,
                 "per_step_by_part": {p: n / steps for p, n in parts.items()},
             }
+        if direct:
+            instructions, steps, parts = count_direct(direct, controller)
+            per_loop["direct_rust"] = {
+                "instructions": instructions,
+                "steps": steps,
+                "per_step": instructions / steps,
+                "per_step_by_part": {p: n / steps for p, n in parts.items()},
+            }
         for name in per_loop:
             per_loop[name]["ratio"] = per_loop[name]["per_step"] / per_loop["plain_c"]["per_step"]
         result["controllers"][controller] = per_loop
@@ -138,6 +169,12 @@ def main(binary: str, fmu_dir: str, output: Path, unchecked_dir: str | None) -> 
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (4, 5):
+    arguments = sys.argv[1:]
+    direct_binary = None
+    if "--direct" in arguments:
+        at = arguments.index("--direct")
+        direct_binary = arguments[at + 1]
+        del arguments[at:at + 2]
+    if len(arguments) not in (3, 4):
         raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2], Path(sys.argv[3]), sys.argv[4] if len(sys.argv) == 5 else None)
+    main(arguments[0], arguments[1], Path(arguments[2]), arguments[3] if len(arguments) == 4 else None, direct_binary)
