@@ -573,7 +573,8 @@ def science_alone(d: Data) -> str:
         f"{models:,.0f} instructions (synergetic) against the science's {own['synergetic']['host loop']:,.0f} are the "
         "adapters between the value store and the laws (reading the inputs and parameters by index, writing every "
         "output, the plant's choice of solver, the sampled controller's wrapper) and the split of one loop into "
-        "separate calls, which spill every live value around each call."
+        "separate calls, which spill every live value around each call (docs/STEP_COST.md: by function and by "
+        "instruction class, and the next steps)."
     )
 
 
