@@ -290,6 +290,7 @@ def peer_section(peer: list[dict], masters: list[dict], batch: int, load: tuple)
     native_cpu = {r["controller"]: 60 / r["native_study_run_cpu_s"] for r in masters}
     floor_cpu = {r["controller"]: 60 / r["native_floor_cpu_s"] for r in masters}
     beaten = [r["controller"] for r in peer if native_cpu[r["controller"]] > r["runs_per_min_cpu"]]
+    floor_beaten = [r["controller"] for r in peer if floor_cpu[r["controller"]] > r["runs_per_min_cpu"]]
     return [
         "",
         "## The NumPy peer",
@@ -307,8 +308,9 @@ def peer_section(peer: list[dict], masters: list[dict], batch: int, load: tuple)
                          f"{native_cpu[r['controller']]:,.0f}", f"{floor_cpu[r['controller']]:,.0f}",
                          f"{native_cpu[r['controller']] / r['runs_per_min_cpu']:.2f}x"] for r in peer]),
         f"The native master beats the NumPy peer (CPU time per run) for {len(beaten)} of {len(peer)} controllers"
-        + (f" ({', '.join(beaten)})." if beaten else ".")
-        + " The peer's cost per run falls with the batch (NumPy's cost per operation is shared by the batch's "
+        + (f" ({', '.join(beaten)})" if beaten else "")
+        + f", its FMU-only floor for {len(floor_beaten)} of {len(peer)}. The peer's runs have no metrics (the study "
+        "runs' do) and no FMI calls. The peer's cost per run falls with the batch (NumPy's cost per operation is shared by the batch's "
         "runs) and its memory grows with it; the native master's cost is the same for one run as for many.",
     ]
 
