@@ -509,6 +509,13 @@ unsafe fn model_exchange_case(ctx: &mut Ctx, f: &str, case: &str) -> fmi2Status 
                 let mut info = event_info();
                 let status = match case {
                     "eventInfo=NULL" => fmi2NewDiscreteStates(c, ptr::null_mut()),
+                    // The call trace of a refused call, which has no event info to show.
+                    "eventInfo=NULL, logCalls on" => {
+                        let categories = [c"logCalls".as_ptr()];
+                        assert_eq!(fmi2SetDebugLogging(c, fmi2True, 1, categories.as_ptr()), fmi2OK);
+                        ctx.mark();
+                        fmi2NewDiscreteStates(c, ptr::null_mut())
+                    }
                     "inputs set before" => {
                         assert_eq!(ctx.fmu().set_reals(&[("q1", 0.01)]), fmi2OK);
                         ctx.mark();

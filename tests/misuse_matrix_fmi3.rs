@@ -288,6 +288,15 @@ fn run(fmu: Option<&mut Fmu3>, row: &Row, untouched: &mut Option<bool>) -> Outco
             (_, "defaults" | "instance=NULL" | "instance=foreign pointer") => {
                 call_defaults(f, c, time, row.model, untouched)
             }
+            // A type no variable has, with a NULL array of value references:
+            // refused as such, before the type is looked at.
+            ("fmi3GetInt8", "nvr=1, vr=NULL") => {
+                let mut out = [7i8];
+                let s = fmi3GetInt8(c, ptr::null(), 1, out.as_mut_ptr(), 1);
+                *untouched = Some(out == [7]);
+                s
+            }
+            ("fmi3SetInt8", "nvr=1, vr=NULL") => fmi3SetInt8(c, ptr::null(), 1, [1i8].as_ptr(), 1),
             ("fmi3GetFloat64", _) => {
                 let (vrs, nvr, n_values, null_out) = value_case(case, &vr_of);
                 let mut out = vec![SENTINEL; nvr.max(n_values).max(1)];
