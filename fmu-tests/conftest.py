@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import atexit
 import itertools
+import os
 import re
 import shutil
 import sys
@@ -45,7 +46,10 @@ from fmpy.logging import addLoggerProxy
 REPO_ROOT = Path(__file__).resolve().parent.parent
 if str(REPO_ROOT) not in sys.path:  # the tests import `study`, a package at the repository root
     sys.path.insert(0, str(REPO_ROOT))
-DIST = REPO_ROOT / "dist"
+# dist/, or the folder FLEXJOINT_DIST names (relative to the repository), as
+# study.closed_loop reads it: scripts/coverage --all runs these tests on
+# dist/coverage, the FMUs packaged with the coverage-instrumented library.
+DIST = REPO_ROOT / os.environ.get("FLEXJOINT_DIST", "dist")
 HEADER = DIST / "include" / "flexjoint_fmu.h"
 PLANT_FMU = DIST / "FlexibleJoint.fmu"
 BUILD_HINT = "run scripts/build-fmus --all-platforms (scripts/test does)"
