@@ -485,6 +485,13 @@ unsafe fn call_defaults(function: &str, c: fmi2Component, time: f64) -> Outcome 
     Outcome::Status(s)
 }
 
+/// Turns on the call trace (the category logCalls) of instance `c`.
+unsafe fn log_calls(c: fmi2Component) {
+    let categories = [c"logCalls".as_ptr()];
+    // SAFETY: `c` is the row's live instance; one category name, NUL-terminated.
+    assert_eq!(unsafe { fmi2SetDebugLogging(c, fmi2True, 1, categories.as_ptr()) }, fmi2OK);
+}
+
 /// An event info the FMU must overwrite.
 fn event_info() -> fmi2EventInfo {
     fmi2EventInfo {
@@ -511,8 +518,7 @@ unsafe fn model_exchange_case(ctx: &mut Ctx, f: &str, case: &str) -> fmi2Status 
                     "eventInfo=NULL" => fmi2NewDiscreteStates(c, ptr::null_mut()),
                     // The call trace of a refused call, which has no event info to show.
                     "eventInfo=NULL, logCalls on" => {
-                        let categories = [c"logCalls".as_ptr()];
-                        assert_eq!(fmi2SetDebugLogging(c, fmi2True, 1, categories.as_ptr()), fmi2OK);
+                        log_calls(c);
                         ctx.mark();
                         fmi2NewDiscreteStates(c, ptr::null_mut())
                     }
@@ -1064,6 +1070,10 @@ fn run_case(ctx: &mut Ctx, row: &Row) -> Outcome {
                 let null = |name: &str| all_null || case.contains(&format!("{name}=NULL"));
                 let pointer = |name: &str, data: &[u32]| if null(name) { ptr::null() } else { data.as_ptr() };
                 let mut out = vec![SENTINEL; n_unknown];
+                // The call trace of an accepted call, with the derivatives written.
+                if case.ends_with(", logCalls on") {
+                    log_calls(c);
+                }
                 ctx.mark();
                 let status = fmi2GetDirectionalDerivative(
                     c,
