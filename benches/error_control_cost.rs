@@ -20,7 +20,7 @@ mod common;
 use common::*;
 use flexjoint_fmu::physics::dop853::Memory;
 use flexjoint_fmu::physics::{Dop853, FlexibleJointParams, Rk4};
-use fmi_exporter::fmi2::types::{fmi2FMUstate, fmi2False, fmi2Status, fmi2True};
+use fmi_exporter::fmi2::types::{fmi2FMUstate, fmi2False, fmi2OK, fmi2True};
 use std::cell::Cell;
 use std::hint::black_box;
 use std::time::Instant;
@@ -74,7 +74,7 @@ fn plant(fmi: &'static Fmi, k: f64, tolerance: Option<f64>) -> (Slave, fmi2FMUst
     };
     // SAFETY: `c` is a live instance; scalar arguments only.
     let status = unsafe { (fmi.setup_experiment)(slave.c, defined, value, 0.0, fmi2False, 0.0) };
-    assert_eq!(status, fmi2Status::fmi2OK);
+    assert_eq!(status, fmi2OK);
     for (name, value) in INITIAL_STATE.iter().zip(START) {
         slave.set(name, value);
     }
@@ -83,7 +83,7 @@ fn plant(fmi: &'static Fmi, k: f64, tolerance: Option<f64>) -> (Slave, fmi2FMUst
     slave.exit_initialization_mode();
     let mut state: fmi2FMUstate = std::ptr::null_mut();
     // SAFETY: `c` is live; `state` receives a new FMU state.
-    assert_eq!(unsafe { (fmi.get_fmu_state)(slave.c, &mut state) }, fmi2Status::fmi2OK);
+    assert_eq!(unsafe { (fmi.get_fmu_state)(slave.c, &mut state) }, fmi2OK);
     (slave, state)
 }
 
@@ -94,7 +94,7 @@ fn time_runs(fmi: &'static Fmi, slave: &Slave, initial: fmi2FMUstate, torque: To
     let mut per_step: Vec<f64> = (0..rounds + 2)
         .map(|_| {
             // SAFETY: `initial` is one of this instance's FMU states.
-            assert_eq!(unsafe { (fmi.set_fmu_state)(slave.c, initial) }, fmi2Status::fmi2OK);
+            assert_eq!(unsafe { (fmi.set_fmu_state)(slave.c, initial) }, fmi2OK);
             let started = Instant::now();
             let mut t = 0.0;
             for &tau in &torques {

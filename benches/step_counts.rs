@@ -365,7 +365,7 @@ fn main() {
         let refused = Counts::of(|| {
             // SAFETY: `plant.c` is a live instance; scalar arguments only.
             let status = unsafe { (fmi.do_step)(plant.c, 5.0, H, fmi_exporter::fmi2::types::fmi2True) };
-            assert_eq!(status, fmi_exporter::fmi2::types::fmi2Status::fmi2Error);
+            assert_eq!(status, fmi_exporter::fmi2::types::fmi2Error);
         });
         let instantiate = Counts::of(|| {
             let other = Slave::instantiate(fmi, spec("FlexibleJoint"), c"other");

@@ -13,7 +13,7 @@
 
 use fmi_exporter::fmi2::types::*;
 use fmi2_host::{Fmi, Fmu, Log};
-use fmi2Status::{fmi2Error, fmi2OK};
+
 use std::ffi::CString;
 use std::ptr;
 
@@ -29,7 +29,7 @@ fn check(what: &str, got: fmi2Status, want: fmi2Status) {
 
 /// One life cycle; returns the number of messages logged.
 fn cycle(n: usize) -> usize {
-    let specs = fmi_exporter::registry::models();
+    let specs = fmi_exporter::engine::registry::models();
     let spec = specs[n % specs.len()];
     let fmi = Fmi::linked();
     let mut fmu = Fmu::with_log(fmi, spec, &CString::new(format!("cycle {n}")).unwrap(), Log::default());
@@ -97,7 +97,7 @@ fn main() {
     }
     println!(
         "{cycles} life cycles over {} models in {:.2} s, {messages} refusals logged",
-        fmi_exporter::registry::models().len(),
+        fmi_exporter::engine::registry::models().len(),
         started.elapsed().as_secs_f64()
     );
 }

@@ -28,7 +28,7 @@ fmi_exporter::export_models!(
 
 /// The models this library exports, for the packager and the tests.
 pub fn registry() -> &'static [&'static fmi_exporter::ModelSpec] {
-    fmi_exporter::registry::models()
+    fmi_exporter::engine::registry::models()
 }
 
 /// The C header of the exported API, as build.rs wrote it with cbindgen

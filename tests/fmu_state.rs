@@ -6,14 +6,14 @@
 mod common;
 
 use common::*;
-use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::engine::state::InstanceState;
 use std::ptr;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Replaces the checksum (CRC-32, the last 4 bytes) by that of the rest.
-use fmi_exporter::snapshot::reseal;
+use fmi_exporter::engine::snapshot::reseal;
 
 fn deserialize(fmu: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
     let mut state: fmi2FMUstate = ptr::null_mut();

@@ -50,12 +50,12 @@ const STEPS: [f64; 16] = [1e-3, 5e-3, 0.01, 0.1, 1.0, 1e-9, 0.5, 2.0, 1e-3, 1e-3
 
 /// One input of the fuzz target fmu_state.
 pub fn fuzz_fmu_state(input: &[u8]) {
-    let models = fmi_exporter::registry::models();
+    let models = fmi_exporter::engine::registry::models();
     let (Some(&pick), Some(&flags)) = (input.first(), input.get(1)) else { return };
     let spec: &'static ModelSpec = models[pick as usize % models.len()];
     let mut bytes = input[2..].to_vec();
-    if flags & 2 != 0 && bytes.len() >= fmi_exporter::snapshot::CHECKSUM_LEN {
-        fmi_exporter::snapshot::reseal(&mut bytes);
+    if flags & 2 != 0 && bytes.len() >= fmi_exporter::engine::snapshot::CHECKSUM_LEN {
+        fmi_exporter::engine::snapshot::reseal(&mut bytes);
     }
     let h = STEPS[(flags >> 4) as usize];
     if flags & 1 == 0 { fmi2(spec, &bytes, h) } else { fmi3(spec, &bytes, h) }
@@ -83,7 +83,7 @@ fn fmi2(spec: &'static ModelSpec, bytes: &[u8], h: f64) {
     let mut state: fmi2FMUstate = ptr::null_mut();
     // SAFETY: `c` is live; `bytes` holds `bytes.len()` bytes; `state` is a live local.
     let status = unsafe { fmi2DeSerializeFMUstate(fmu.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut state) };
-    assert!(matches!(status, fmi2OK | fmi2Error), "fmi2DeSerializeFMUstate answered {status:?}");
+    assert!(matches!(status, Status::OK | Status::Error), "fmi2DeSerializeFMUstate answered {status:?}");
     if status != fmi2OK {
         assert!(state.is_null(), "a refused deserialization returned a state");
         return;
@@ -121,7 +121,7 @@ fn fmi3(spec: &'static ModelSpec, bytes: &[u8], h: f64) {
     let mut state: fmi3FMUState = ptr::null_mut();
     // SAFETY: `c` is live; `bytes` holds `bytes.len()` bytes; `state` is a live local.
     let status = unsafe { fmi3DeserializeFMUState(fmu.c, bytes.as_ptr(), bytes.len(), &mut state) };
-    assert!(matches!(status, fmi2OK | fmi2Error), "fmi3DeserializeFMUState answered {status:?}");
+    assert!(matches!(status, Status::OK | Status::Error), "fmi3DeserializeFMUState answered {status:?}");
     if status != fmi2OK {
         assert!(state.is_null(), "a refused deserialization returned a state");
         return;
@@ -247,7 +247,7 @@ impl Bytes<'_> {
 
 /// One input of the fuzz target model_laws.
 pub fn fuzz_model_laws(input: &[u8]) {
-    let models = fmi_exporter::registry::models();
+    let models = fmi_exporter::engine::registry::models();
     let mut bytes = Bytes(input);
     let spec: &'static ModelSpec = models[bytes.byte() as usize % models.len()];
     let mut fmu = Fmu::new(spec.name);
@@ -305,8 +305,8 @@ pub fn fuzz_model_laws(input: &[u8]) {
         let status = fmu.step(h);
         refusal_explained(&fmu, status, start, "fmi2DoStep");
         match status {
-            fmi2OK => check_outputs(&fmu, "after a step"),
-            fmi2Discard | fmi2Error => {
+            Status::OK => check_outputs(&fmu, "after a step"),
+            Status::Discard | Status::Error => {
                 // SAFETY: `c` is live.
                 unsafe { fmi2Reset(fmu.c) };
                 break;
@@ -330,7 +330,7 @@ fn set(fmu: &Fmu, v: &Variable, x: f64) -> fmi2Status {
         }
     };
     refusal_explained(fmu, status, start, "fmi2Set*");
-    assert!(matches!(status, fmi2OK | fmi2Error), "setting {} to {x} answered {status:?}", v.name);
+    assert!(matches!(status, Status::OK | Status::Error), "setting {} to {x} answered {status:?}", v.name);
     status
 }
 
@@ -376,7 +376,7 @@ fn the_fuzzers_kept_inputs_pass() {
 /// tolerance and with 1e-6.
 #[test]
 fn the_fuzzers_seeds_are_each_models_states_and_defaults() {
-    let models = fmi_exporter::registry::models();
+    let models = fmi_exporter::engine::registry::models();
     let mut states = Vec::new();
     let mut laws = Vec::new();
     for (index, spec) in models.iter().enumerate() {

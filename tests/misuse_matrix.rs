@@ -23,8 +23,8 @@ mod common;
 
 use common::matrix::{self, Row};
 use common::*;
-use fmi_exporter::fmi2::instance::Instance;
-use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::engine::instance::Instance;
+use fmi_exporter::engine::state::InstanceState;
 use std::collections::BTreeSet;
 use std::ffi::{CString, c_void};
 use std::ptr;
@@ -114,12 +114,13 @@ fn the_data_covers_every_function_in_every_reachable_state() {
         assert!(rows.iter().any(|r| r.function == function), "{function} has no row");
     }
     // Every instance function in every reachable state, and without one.
-    for function in fmi_exporter::fmi2::state::Function::ALL {
+    for function in fmi_exporter::engine::state::Function::ALL {
         for state in STATES {
             assert!(
-                rows.iter().any(|r| r.function == function.name() && r.state == state),
+                rows.iter()
+                    .any(|r| r.function == fmi_exporter::fmi2::standard::function_name(function) && r.state == state),
                 "{} has no row in state {state}",
-                function.name()
+                fmi_exporter::fmi2::standard::function_name(function)
             );
             if let Some(s) = state_by_name(state) {
                 // Where the state machine allows the call, a valid call is tried.
@@ -128,14 +129,20 @@ fn the_data_covers_every_function_in_every_reachable_state() {
                 } else {
                     fmi_exporter::Interface::CoSimulation
                 };
-                if function.allowed_in(s) && function.interface().is_none_or(|i| i == interface) {
+                if fmi_exporter::fmi2::standard::FMI2.states.allows(function, s)
+                    && function.interface().is_none_or(|i| i == interface)
+                {
                     assert!(
-                        rows.iter().any(|r| r.function == function.name() && r.state == state && r.class != "foreign"),
+                        rows.iter().any(|r| r.function == fmi_exporter::fmi2::standard::function_name(function)
+                            && r.state == state
+                            && r.class != "foreign"),
                         "{} in {state}: no row with the instance's own arguments",
-                        function.name()
+                        fmi_exporter::fmi2::standard::function_name(function)
                     );
                 } else {
-                    let refused = rows.iter().filter(|r| r.function == function.name() && r.state == state);
+                    let refused = rows.iter().filter(|r| {
+                        r.function == fmi_exporter::fmi2::standard::function_name(function) && r.state == state
+                    });
                     for r in refused {
                         assert_eq!(r.expected, "fmi2Error", "{DATA}:{}: not allowed in {state}", r.line);
                     }
@@ -161,7 +168,7 @@ enum Outcome {
 impl Outcome {
     fn label(&self) -> String {
         match self {
-            Outcome::Status(s) => format!("{s:?}"),
+            Outcome::Status(s) => fmi_exporter::fmi2::types::status_name(*s).to_string(),
             Outcome::Text(t) => format!("{t:?}"),
             Outcome::Instance(true) => "instance".into(),
             Outcome::Instance(false) => "NULL".into(),
@@ -677,7 +684,7 @@ fn instantiate_case(ctx: &mut Ctx, case: &str) -> Outcome {
 fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
     let genuine = ctx.fmu().snapshot().unwrap();
     let reseal = |mut bytes: Vec<u8>| {
-        fmi_exporter::snapshot::reseal(&mut bytes);
+        fmi_exporter::engine::snapshot::reseal(&mut bytes);
         bytes
     };
     // Field offsets as snapshot.rs documents them.
@@ -711,7 +718,7 @@ fn bytes_for(ctx: &mut Ctx, case: &str) -> Vec<u8> {
         }
         "bytes of another format version" => {
             let mut bytes = genuine.clone();
-            bytes[8..10].copy_from_slice(&(fmi_exporter::snapshot::FORMAT_VERSION + 1).to_le_bytes());
+            bytes[8..10].copy_from_slice(&(fmi_exporter::engine::snapshot::FORMAT_VERSION + 1).to_le_bytes());
             reseal(bytes)
         }
         "bytes truncated by 1" => genuine[..genuine.len() - 1].to_vec(),
@@ -1312,7 +1319,7 @@ fn check_row(row: &Row) {
         let since = fmu.log.since(*start);
         let errors: Vec<_> = since.iter().filter(|r| r.category == "logStatusError").collect();
         match &outcome {
-            Outcome::Status(fmi2Error) => {
+            Outcome::Status(Status::Error) => {
                 let logging_off = row.case.starts_with("off");
                 assert!(
                     logging_off
@@ -1326,13 +1333,13 @@ fn check_row(row: &Row) {
                     assert!(untouched, "{here}: a refused getter wrote into the host's array");
                 }
             }
-            Outcome::Status(fmi2Discard) => {
+            Outcome::Status(Status::Discard) => {
                 assert!(
                     since.iter().any(|r| r.category == "logStatusDiscard" && r.status == fmi2Discard),
                     "{here}: {since:?}"
                 );
             }
-            Outcome::Status(fmi2OK) => assert!(errors.is_empty(), "{here}: fmi2OK but logged {errors:?}"),
+            Outcome::Status(Status::OK) => assert!(errors.is_empty(), "{here}: fmi2OK but logged {errors:?}"),
             _ => {}
         }
     }
@@ -1357,7 +1364,7 @@ fn every_row_of_the_misuse_matrix() {
     // worked out on the first fmi2Instantiate that needs it) happens here
     // first: one instantiation of every model.
     check_row(&rows[0]);
-    for model in fmi_exporter::registry::models() {
+    for model in fmi_exporter::engine::registry::models() {
         let first_instantiation = rows
             .iter()
             .find(|row| row.function == "fmi2Instantiate" && row.model == model.name)

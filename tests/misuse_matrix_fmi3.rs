@@ -17,7 +17,7 @@
 mod common;
 
 use common::matrix::{self, Row};
-use fmi_exporter::fmi2::types::fmi2Status::{self, *};
+use fmi_exporter::fmi2::types::*;
 use fmi_exporter::fmi3::api::*;
 use fmi_exporter::fmi3::types::*;
 use fmi2_host::fmi3::{Fmu3, fmi3_state_name, instantiation_token, record_message3};
@@ -170,7 +170,7 @@ enum Outcome {
 impl Outcome {
     fn label(&self) -> String {
         match self {
-            Outcome::Status(s) => format!("{s:?}").replace("fmi2", "fmi3"),
+            Outcome::Status(s) => fmi_exporter::fmi3::standard::FMI3.status(*s).to_string(),
             Outcome::Text(t) => format!("{t:?}"),
             Outcome::Instance(..) => "instance".into(),
             Outcome::Null => "NULL".into(),
@@ -668,7 +668,7 @@ fn observe(row: &Row, differs: impl Fn(&str, &str) -> bool) -> Option<(String, S
         let since = f.log.since(*start);
         let errors: Vec<_> = since.iter().filter(|r| r.category == "logStatusError").collect();
         match &outcome {
-            Outcome::Status(fmi2Error) => {
+            Outcome::Status(Status::Error) => {
                 let foreign = row.case.starts_with("instance=");
                 assert!(
                     foreign || errors.iter().any(|r| r.message.starts_with(&format!("{}: ", row.function))),
@@ -693,7 +693,7 @@ fn observe(row: &Row, differs: impl Fn(&str, &str) -> bool) -> Option<(String, S
                     assert!(untouched, "{here}: a refused call wrote into the host's array or output arguments");
                 }
             }
-            Outcome::Status(fmi2OK) => assert!(errors.is_empty(), "{here}: fmi3OK but logged {errors:?}"),
+            Outcome::Status(Status::OK) => assert!(errors.is_empty(), "{here}: fmi3OK but logged {errors:?}"),
             _ => {}
         }
     }

@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use flexjoint_fmu::physics::FlexibleJointParams;
-use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::engine::state::InstanceState;
 
 const STATES: [&str; 4] = ["q1", "dq1", "q2", "dq2"];
 

@@ -26,7 +26,7 @@ mod common;
 
 use common::reference_model::*;
 use common::*;
-use fmi_exporter::fmi2::state::InstanceState;
+use fmi_exporter::engine::state::InstanceState;
 use fmi_exporter::{Causality, Type};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
@@ -278,8 +278,8 @@ fn expect(
     let Some(s) = slot.and_then(|i| world.slots[i].as_ref()) else { return };
     let since = s.fmu.log.since(log_start);
     let (category, on) = match want {
-        fmi2Error => ("logStatusError", s.filter[0]),
-        fmi2Discard => ("logStatusDiscard", s.filter[2]),
+        Status::Error => ("logStatusError", s.filter[0]),
+        Status::Discard => ("logStatusDiscard", s.filter[2]),
         _ => ("", false),
     };
     if on {
@@ -711,7 +711,7 @@ fn run_instance_op(world: &mut World, op: &Op) {
             let handle = pick(&candidates, which).unwrap();
             let own = slot.states.iter().find(|(h, _)| *h == handle).map(|(_, p)| p.clone());
             let want = if allowed("FMUstate", state) && own.is_some() { fmi2OK } else { fmi2Error };
-            if let (fmi2OK, Some(restored)) = (want, own) {
+            if let (Status::OK, Some(restored)) = (want, own) {
                 slot.fmu.time = restored.time;
                 slot.predicted = restored;
             }
@@ -985,7 +985,7 @@ fn random_call_sequences_match_the_reference_model() {
 
 mod model_exchange {
     use super::*;
-    use fmi_exporter::fmi2::state::Function;
+    use fmi_exporter::engine::state::Function;
 
     #[derive(Clone, Debug)]
     pub(super) enum MeOp {
@@ -1073,7 +1073,7 @@ mod model_exchange {
             Function::SetReal => "INVK",
             Function::DoStep => "",
             Function::Reset | Function::GetFMUstate | Function::SetFMUstate => "INVKT",
-            other => panic!("no ME rule for {}", other.name()),
+            other => panic!("no ME rule for {other:?}"),
         };
         let letter = match state {
             S::Instantiated => 'I',

@@ -27,8 +27,8 @@ mod common;
 
 use common::reference_model::*;
 use common::{HUGE_TORQUE, MODELS, fuzzing};
-use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::fmi2::types::fmi2Status::{self, *};
+use fmi_exporter::engine::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
 use fmi_exporter::fmi3::api::*;
 use fmi_exporter::fmi3::types::*;
 use fmi_exporter::{Causality, ModelSpec, Type};

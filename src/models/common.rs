@@ -6,7 +6,7 @@
 use crate::control::{self, ReferenceSample, SampleClock};
 use crate::physics::FlexibleJointParams;
 use flexjoint_dynamics::parameter::Parameter;
-use fmi_exporter::snapshot;
+use fmi_exporter::engine::snapshot;
 use fmi_exporter::variables::format_number;
 use fmi_exporter::{Interface, Model, ModelLogCategory, Values, Variable, VariableId};
 

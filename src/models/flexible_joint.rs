@@ -8,8 +8,9 @@ use super::common::{PlantParameters, parameter};
 use crate::physics::dop853::{LastStep, Memory};
 use crate::physics::{Dop853, FlexibleJointParams, Rk4, State};
 use fmi_exporter::declare_variables;
+use fmi_exporter::engine::snapshot;
 use fmi_exporter::model::DefaultExperiment;
-use fmi_exporter::{Model, ModelSpec, Values, Variable, snapshot};
+use fmi_exporter::{Model, ModelSpec, Values, Variable};
 
 // The initial state: fixed parameters, because hosts that apply parameter
 // sets (libcosim, SSP tools) set parameters and inputs, not outputs.

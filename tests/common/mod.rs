@@ -10,7 +10,7 @@ pub use fmi_exporter::fmi2::api::*;
 pub use fmi_exporter::fmi2::types::*;
 use fmi_exporter::{ModelSpec, Type};
 pub use fmi2_host::{CountingAllocator, Fmi, Fmu, Log, Record, allocations_made, callbacks, live_allocations};
-pub use fmi2Status::*;
+
 use std::ffi::CString;
 
 pub mod fuzzing;

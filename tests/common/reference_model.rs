@@ -7,8 +7,8 @@
 //! variable declarations.
 
 use super::{HUGE_TORQUE, vr};
-use fmi_exporter::fmi2::state::InstanceState;
-use fmi_exporter::fmi2::types::fmi2Status::{self, *};
+use fmi_exporter::engine::state::InstanceState;
+use fmi_exporter::fmi2::types::*;
 use fmi_exporter::{Causality, Initial, ModelSpec, Type, Variability, Variable};
 
 use InstanceState as S;

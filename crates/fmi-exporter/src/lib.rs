@@ -5,9 +5,13 @@
 //! provenance and documentation) and implements [`Model`] (its behaviour on
 //! the value store). The FMU crate (a `cdylib`) names its models once with
 //! [`export_models!`]; from that one declaration this crate derives:
-//! - the FMI 2.0 `modelDescription.xml`, the GUID and the exported C API
-//!   with the state machine ([`fmi2`]);
-//! - FMU state snapshots in a versioned, checksummed format ([`snapshot`]);
+//! - the engine both standards' exports run on, in neither standard's
+//!   terms ([`engine`]): the boundary of every export, the instance, the
+//!   state machine as data, FMU state snapshots in a versioned, checksummed
+//!   format;
+//! - FMI 2.0 ([`fmi2`]) and FMI 3.0 ([`fmi3`]), thin siblings over the
+//!   engine: each its `modelDescription.xml`, GUID or instantiation token,
+//!   C types, names and state table, and exported C functions;
 //! - with the feature `package`, the HTML documentation ([`docs`]) and the
 //!   `.fmu` archive ([`package`]).
 //!
@@ -15,6 +19,7 @@
 
 #[cfg(feature = "package")]
 pub mod docs;
+pub mod engine;
 pub mod fmi2;
 pub mod fmi3;
 pub mod logging;
@@ -24,11 +29,8 @@ pub mod model;
 #[cfg(feature = "package")]
 pub mod package;
 pub mod provenance;
-pub mod registry;
-pub mod snapshot;
 #[cfg(feature = "package")]
 pub mod ssv;
-pub mod standard;
 pub mod testing;
 pub mod units;
 pub mod variables;
@@ -44,7 +46,7 @@ pub use variables::{Causality, Dependencies, Initial, Type, Variability, Variabl
 /// instrument): a packager refuses to build with it.
 pub const UNCHECKED_FLOOR: bool = cfg!(feature = "unchecked-floor");
 
-/// The value reference type of FMI 2.0.
+/// A value reference (both standards' are a 32-bit unsigned integer).
 pub type ValueReference = u32;
 
 /// Declares the variables of one model once: an enum whose discriminants are

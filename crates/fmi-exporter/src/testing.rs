@@ -5,8 +5,8 @@
 //! of an instance is reachable from outside the crate.
 
 use crate::Interface;
-use crate::fmi2::api::Component;
-use crate::fmi2::state::InstanceState;
+use crate::engine::boundary::Component;
+use crate::engine::state::InstanceState;
 use std::ffi::c_void;
 
 /// An instance as a test sees it.

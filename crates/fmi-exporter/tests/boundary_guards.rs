@@ -7,7 +7,7 @@
 //! call trace shows at most 32 values of an array.
 
 use fmi_exporter::fmi2::api::*;
-use fmi_exporter::fmi2::types::fmi2Status::*;
+
 use fmi_exporter::fmi2::types::*;
 use fmi_exporter::{Capabilities, DefaultExperiment, Model, ModelSpec, Values, Variable, declare_variables};
 use fmi2_host::Fmu;

@@ -11,7 +11,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::ptr;
 
 pub use fmi_exporter::fmi2::types::fmi2Status as fmi3Status;
-use fmi_exporter::fmi2::types::fmi2Status::fmi2OK as fmi3OK;
+use fmi_exporter::fmi3::types::fmi3OK;
 
 fn text(p: *const c_char) -> String {
     if p.is_null() {

@@ -21,7 +21,7 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr;
 use std::sync::{Mutex, OnceLock};
 
-pub use fmi2Status::*;
+pub use fmi_exporter::fmi2::types::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Pending, fmi2Warning};
 
 pub mod fmi3;
 mod model_exchange;
@@ -359,7 +359,7 @@ impl Fmi {
 
 /// The model named `name` among those the linked FMU crate exports.
 pub fn spec(name: &str) -> &'static ModelSpec {
-    fmi_exporter::registry::models()
+    fmi_exporter::engine::registry::models()
         .iter()
         .copied()
         .find(|s| s.name == name)
@@ -371,7 +371,7 @@ pub fn spec(name: &str) -> &'static ModelSpec {
 pub fn guid(spec: &ModelSpec) -> &'static CStr {
     static GUIDS: OnceLock<Vec<(&'static str, CString)>> = OnceLock::new();
     let guids = GUIDS.get_or_init(|| {
-        fmi_exporter::registry::models().iter().map(|s| (s.name, CString::new(xml::guid(s)).unwrap())).collect()
+        fmi_exporter::engine::registry::models().iter().map(|s| (s.name, CString::new(xml::guid(s)).unwrap())).collect()
     });
     guids.iter().find(|(name, _)| *name == spec.name).map(|(_, g)| g.as_c_str()).expect("model not in the registry")
 }
@@ -487,7 +487,7 @@ impl Fmu {
 
     /// The instance's state machine state, as the exporter's test accessor
     /// reads it (only for instances of the linked exports).
-    pub fn state(&self) -> fmi_exporter::fmi2::state::InstanceState {
+    pub fn state(&self) -> fmi_exporter::engine::state::InstanceState {
         self.view().state
     }
 

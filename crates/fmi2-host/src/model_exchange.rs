@@ -5,7 +5,7 @@
 
 use crate::{Fmi, Fmu, Log, check, spec};
 use fmi_exporter::fmi2::types::*;
-use fmi2Status::fmi2OK;
+
 use std::ffi::CString;
 
 pub type Transition = unsafe extern "C" fn(fmi2Component) -> fmi2Status;

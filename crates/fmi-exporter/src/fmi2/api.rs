@@ -6,7 +6,7 @@
 //! the call is allowed, and runs the body under `catch_unwind`, so that no
 //! panic ever crosses into the host: a panic is logged and answered with
 //! `fmi2Fatal`. Which model an instance runs is chosen by the GUID that the
-//! host passes to `fmi2Instantiate`, from `crate::registry::models()` (the models `export_models!` names).
+//! host passes to `fmi2Instantiate`, from `crate::engine::registry::models()` (the models `export_models!` names).
 //!
 //! Safety, for every exported function: the host passes arguments as the
 //! FMI 2.0 standard states (an instance pointer that `fmi2Instantiate`
@@ -15,19 +15,20 @@
 //! or a too-short array cannot be detected.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::instance::{
-    BooleanValue, HostValue, INSTANCE_MAGIC, Instance, IntegerValue, LogCallback, Logger, RealValue,
-};
-use super::state::Function;
+use super::standard::FMI2;
 use super::types::*;
 use super::xml;
-use crate::ModelSpec;
+use crate::boundary;
+pub(crate) use crate::engine::boundary::{
+    Component, Instantiation, TokenCache, array, array_mut, call, call_with, instantiate, listed, null_argument,
+    registered_token,
+};
+use crate::engine::instance::{BooleanValue, HostValue, Instance, IntegerValue, LogCallback, Logger, RealValue};
+use crate::engine::state::Function;
 use crate::variables::format_number;
-use std::ffi::{CStr, CString, c_char};
+use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
-
-use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
 
 mod fmu_state;
 mod model_exchange;
@@ -36,260 +37,9 @@ pub use fmu_state::*;
 pub use model_exchange::*;
 pub use values::*;
 
-/// The instance pointer a host passed: by the standard, NULL or what
-/// `fmi2Instantiate` returned. Making one is the single unsafe step of a
-/// call's instance handling; [`call`] then only reads through it what the
-/// instance marker vouches for.
-#[derive(Clone, Copy)]
-pub(crate) struct Component(fmi2Component);
-
-impl Component {
-    /// # Safety
-    /// `c` must be NULL or point to readable memory of at least an
-    /// `Instance` (hosts pass back what `fmi2Instantiate` returned), and no
-    /// other call may use the same instance meanwhile (FMI 2.0 forbids
-    /// concurrent calls on one instance).
-    pub(crate) unsafe fn new(c: fmi2Component) -> Self {
-        Component(c)
-    }
-
-    /// The instance behind the pointer, or `None` for NULL or a pointer
-    /// that does not carry the instance marker.
-    pub(crate) fn instance<'a>(self) -> Option<&'a mut Instance> {
-        let instance = self.0 as *mut Instance;
-        // SAFETY: by `Component::new`, a non-NULL pointer is readable for an
-        // `Instance`; the marker is its first field.
-        if instance.is_null() || unsafe { (*instance).magic } != INSTANCE_MAGIC {
-            return None;
-        }
-        // SAFETY: the marker says it is a live instance of ours, and no other
-        // call uses it meanwhile (`Component::new`).
-        Some(unsafe { &mut *instance })
-    }
-}
-
-/// The boundary of an export, in the spirit of rustls-ffi's
-/// `ffi_panic_boundary!`: the host's instance pointer made a [`Component`]
-/// (the one unsafe step of a call's instance handling: the host passes NULL
-/// or what an instantiation returned), then [`call`] (or, with the
-/// arguments as text for the call trace, [`call_with`]): the state machine,
-/// the body under `catch_unwind`, the trace. What is left in an export is
-/// its logic.
-macro_rules! boundary {
-    ($c:expr, $function:expr, $body:expr $(,)?) => {{
-        // SAFETY: the host passes NULL or an instance its instantiation returned.
-        let c = unsafe { $crate::fmi2::api::Component::new($c) };
-        $crate::fmi2::api::call(c, $function, $body)
-    }};
-    ($c:expr, $function:expr, $arguments:expr, $body:expr $(,)?) => {{
-        // SAFETY: the host passes NULL or an instance its instantiation returned.
-        let c = unsafe { $crate::fmi2::api::Component::new($c) };
-        $crate::fmi2::api::call_with(c, $function, $arguments, $body)
-    }};
-}
-pub(crate) use boundary;
-
-/// Runs `body` for the instance `c` once the state machine allows
-/// `function`, turning a panic into `fmi2Fatal`.
-#[inline(always)]
-pub(crate) fn call(c: Component, function: Function, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
-    call_with(c, function, |_| String::new(), body)
-}
-
-/// [`call`] for a function with arguments: with logCalls on, the finished
-/// call is traced with `arguments(status)` (the arguments as text, and what
-/// a getter returned if it succeeded) and the status it returned.
-/// `arguments` may only read through pointers that the standard makes valid
-/// for the call.
-///
-/// Always inlined: each use is its own instance (one per body), and since
-/// a work function such as `do_step` is run by both standards' exports,
-/// the compiler would otherwise keep one shared out-of-line copy and pay
-/// a call on every step (callgrind: 87 instructions a Gauss-Seidel step).
-#[inline(always)]
-pub(crate) fn call_with(
-    c: Component,
-    function: Function,
-    arguments: impl FnOnce(fmi2Status) -> String,
-    body: impl FnOnce(&mut Instance) -> fmi2Status,
-) -> fmi2Status {
-    let Some(instance) = c.instance() else {
-        // No instance, hence no logger to explain it to.
-        return fmi2Error;
-    };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let state = instance.state;
-        let status = match instance.admit(function) {
-            Ok(()) => body(&mut *instance),
-            Err(status) => status,
-        };
-        if instance.tracing() {
-            trace(instance, function, state, arguments, status);
-        }
-        status
-    }));
-    match outcome {
-        Ok(status) => status,
-        Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "panic".to_string());
-            // The borrow inside the closure has ended.
-            match c.instance() {
-                Some(instance) => instance.fatal(function, &what),
-                None => fmi2Status::fmi2Fatal,
-            }
-        }
-    }
-}
-
-/// Traces a finished call (logCalls on), out of line: the hot path of every
-/// call only tests whether tracing is on.
-#[cold]
-#[inline(never)]
-fn trace(
-    instance: &Instance,
-    function: Function,
-    state: super::state::InstanceState,
-    arguments: impl FnOnce(fmi2Status) -> String,
-    status: fmi2Status,
-) {
-    instance.trace_call(function, state, &arguments(status), status);
-}
-
-/// The first entries of a host's array as text for the call trace: `NULL`,
-/// or `[a, b, ...]` (at most 32 shown).
-///
-/// # Safety
-/// A non-NULL `data` must point to `n` valid elements.
-pub(crate) unsafe fn listed<T: Copy>(data: *const T, n: usize, show: impl Fn(T) -> String) -> String {
-    const SHOWN: usize = 32;
-    if data.is_null() {
-        return if n == 0 { "[]".into() } else { "NULL".into() };
-    }
-    // SAFETY: non-NULL, and the caller promises n valid elements.
-    let items = unsafe { std::slice::from_raw_parts(data, n.min(SHOWN)) };
-    let mut text: Vec<String> = items.iter().map(|&v| show(v)).collect();
-    if n > SHOWN {
-        text.push(format!("... ({} more)", n - SHOWN));
-    }
-    format!("[{}]", text.join(", "))
-}
-
-/// A token of the `index`-th registered model (its GUID, or its FMI 3.0
-/// instantiation token), from `cache`. Each is worked out (its declaration
-/// hashed, a few microseconds) the first time it is needed and kept for the
-/// life of the process.
-pub(crate) fn registered_token(
-    cache: &'static TokenCache,
-    index: usize,
-    make: fn(&ModelSpec) -> String,
-) -> &'static str {
-    let models = crate::registry::models();
-    let tokens = cache.get_or_init(|| models.iter().map(|_| std::sync::OnceLock::new()).collect());
-    tokens[index].get_or_init(|| make(models[index]))
-}
-
-/// Each registered model's token, once worked out.
-pub(crate) type TokenCache = std::sync::OnceLock<Box<[std::sync::OnceLock<String>]>>;
-
 fn registered_guid(index: usize) -> &'static str {
     static GUIDS: TokenCache = std::sync::OnceLock::new();
     registered_token(&GUIDS, index, xml::guid)
-}
-
-/// What an instantiation function was given, made safe (FMI 2.0's
-/// `fmi2Instantiate`, FMI 3.0's two).
-pub(crate) struct Instantiation {
-    /// The C name of the function, for its messages.
-    pub function: &'static str,
-    pub name: String,
-    pub interface: Result<crate::Interface, String>,
-    /// What names the interface: "GUID" or "instantiation token".
-    pub token_kind: &'static str,
-    pub token: Option<String>,
-    /// The token of the `index`-th registered model.
-    pub token_of: fn(usize) -> &'static str,
-    pub logger: Logger,
-    pub logging_on: bool,
-    /// The call's arguments as text, for the call trace.
-    pub arguments: String,
-}
-
-/// A new instance for `call`, or NULL with the reason logged; the one
-/// instantiation of both standards.
-pub(crate) fn instantiate(call: Instantiation) -> fmi2Component {
-    let Instantiation { function, name, interface, token_kind, token, token_of, logger, logging_on, arguments } = call;
-    let c_name = CString::new(name.clone()).unwrap_or_default();
-    let refuse = |message: String| {
-        let category = crate::logging::LogCategory::Error.name();
-        logger.send(&c_name, fmi2Error, category, &format!("{function}: {message}"));
-        None
-    };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if name.is_empty() {
-            return refuse("instanceName is NULL or empty".into());
-        }
-        let interface = match interface {
-            Ok(interface) => interface,
-            Err(message) => return refuse(message),
-        };
-        let Some(token) = token else {
-            return refuse(format!("the {token_kind} is NULL"));
-        };
-        let models = crate::registry::models();
-        let Some(spec) = (0..models.len()).find(|&index| token_of(index) == token).map(|index| models[index]) else {
-            let known: Vec<String> =
-                models.iter().enumerate().map(|(index, s)| format!("{} {}", s.name, token_of(index))).collect();
-            return refuse(format!(
-                "{token_kind} {token} belongs to no model of this binary (known: {}); the FMU's modelDescription.xml does not match its binary",
-                known.join(", ")
-            ));
-        };
-        let instance = Box::new(Instance::with_interface(spec, interface, token, c_name.clone(), logger, logging_on));
-        if instance.tracing() {
-            let message = format!("{function}({arguments}) -> instance of {}", spec.name);
-            instance.log(fmi2OK, crate::logging::LogCategory::Calls, &message);
-        }
-        Some(Box::into_raw(instance) as fmi2Component)
-    }));
-    outcome.ok().flatten().unwrap_or(ptr::null_mut())
-}
-
-/// A slice from a C array; `None` if it is NULL while `n > 0`.
-///
-/// # Safety
-/// A non-NULL `data` must point to `n` valid elements.
-pub(crate) unsafe fn array<'a, T>(data: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if data.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL, and the caller promises n valid elements.
-        Some(unsafe { std::slice::from_raw_parts(data, n) })
-    }
-}
-
-/// A mutable slice from a C array; `None` if it is NULL while `n > 0`.
-///
-/// # Safety
-/// A non-NULL `data` must point to `n` writable elements.
-pub(crate) unsafe fn array_mut<'a, T>(data: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if data.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL, and the caller promises n writable elements.
-        Some(unsafe { std::slice::from_raw_parts_mut(data, n) })
-    }
-}
-
-pub(crate) fn null_argument(instance: &Instance, function: Function, name: &str) -> fmi2Status {
-    instance.error(function, &format!("argument {name} is NULL"))
 }
 
 // ---------------------------------------------------------------------------
@@ -339,13 +89,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
         token.as_deref().unwrap_or("")
     );
     instantiate(Instantiation {
+        standard: &FMI2,
         function: "fmi2Instantiate",
         name,
         interface,
         token_kind: "GUID",
         token,
         token_of: registered_guid,
-        logger: Logger { callback: LogCallback::Fmi2(callback), environment: functions.componentEnvironment },
+        logger: Logger { callback: LogCallback::Formatted(callback), environment: functions.componentEnvironment },
         logging_on: loggingOn != fmi2False,
         arguments,
     })
@@ -563,7 +314,9 @@ pub(crate) unsafe fn do_step(
 ) -> fmi2Status {
     #[cfg(feature = "unchecked-floor")]
     // SAFETY: the benchmark's host only (see the module).
-    return unsafe { super::instance::unchecked_floor::do_step(c, currentCommunicationPoint, communicationStepSize) };
+    return unsafe {
+        crate::engine::instance::unchecked_floor::do_step(c, currentCommunicationPoint, communicationStepSize)
+    };
     let _ = noSetFMUStatePriorToCurrentPoint;
     let arguments = move |_| {
         format!(

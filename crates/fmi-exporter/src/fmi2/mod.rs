@@ -1,20 +1,16 @@
 //! FMI 2.0 (co-simulation and Model Exchange) over the model declaration of
-//! the crate root:
+//! the crate root and the engine ([`crate::engine`]):
 //! - `modelDescription.xml` ([`xml`]) and its GUID ([`guid`]), a hash of
 //!   what it is written from;
-//! - the exported C API ([`api`]) with the FMI 2.0 state machine
-//!   ([`state`]) and the instance behind it ([`instance`]);
-//! - the standard's C types ([`types`]).
+//! - the exported C API ([`api`]), thin exports over the engine;
+//! - the standard's names and state table ([`standard`]) and C types
+//!   ([`types`]).
 //!
-//! FMI 3.0 ([`crate::fmi3`]) goes beside this module over the same
-//! [`ModelSpec`](crate::ModelSpec); its exports run the same work functions
-//! (`api::set_real`, ...) on the same instance, never an `fmi2*` export.
+//! FMI 3.0 ([`crate::fmi3`]) is its sibling over the same engine; neither
+//! calls the other's exports.
 
-pub mod access;
 pub mod api;
-pub mod computed;
 pub mod guid;
-pub mod instance;
-pub mod state;
+pub mod standard;
 pub mod types;
 pub mod xml;

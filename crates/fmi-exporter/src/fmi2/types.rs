@@ -7,6 +7,7 @@
 //! must be refused, not be undefined behaviour.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
+pub use crate::engine::Status;
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
 pub type fmi2Component = *mut c_void;
@@ -33,27 +34,26 @@ pub const fmi2PendingStatus: fmi2StatusKind = 1;
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
-/// Status returned by every FMI function, ordered by severity.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum fmi2Status {
-    fmi2OK = 0,
-    fmi2Warning = 1,
-    fmi2Discard = 2,
-    fmi2Error = 3,
-    fmi2Fatal = 4,
-    fmi2Pending = 5,
-}
+/// Status returned by every FMI 2.0 function, ordered by severity: the
+/// engine's [`Status`], whose values are `fmi2Status`'s (`fmi2OK` 0 ...
+/// `fmi2Pending` 5), under the standard's name (the C header names it so).
+pub type fmi2Status = Status;
+pub const fmi2OK: fmi2Status = Status::OK;
+pub const fmi2Warning: fmi2Status = Status::Warning;
+pub const fmi2Discard: fmi2Status = Status::Discard;
+pub const fmi2Error: fmi2Status = Status::Error;
+pub const fmi2Fatal: fmi2Status = Status::Fatal;
+pub const fmi2Pending: fmi2Status = Status::Pending;
 
 /// The status's C name, for log messages.
 pub fn status_name(status: fmi2Status) -> &'static str {
     match status {
-        fmi2Status::fmi2OK => "fmi2OK",
-        fmi2Status::fmi2Warning => "fmi2Warning",
-        fmi2Status::fmi2Discard => "fmi2Discard",
-        fmi2Status::fmi2Error => "fmi2Error",
-        fmi2Status::fmi2Fatal => "fmi2Fatal",
-        fmi2Status::fmi2Pending => "fmi2Pending",
+        fmi2OK => "fmi2OK",
+        fmi2Warning => "fmi2Warning",
+        fmi2Discard => "fmi2Discard",
+        fmi2Error => "fmi2Error",
+        fmi2Fatal => "fmi2Fatal",
+        fmi2Pending => "fmi2Pending",
     }
 }
 

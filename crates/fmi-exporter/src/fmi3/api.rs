@@ -6,7 +6,7 @@
 //! the same argument and range checks, state machine, FMU states
 //! (snapshot format and checks), directional derivatives, `catch_unwind`
 //! and call trace, with the messages in FMI 3.0's terms
-//! ([`crate::standard`]). What FMI 3.0 adds is checked here: array sizes
+//! ([`crate::fmi3::standard`]). What FMI 3.0 adds is checked here: array sizes
 //! (`nValues`, `nSeed`: these FMUs have scalars only), the output pointers
 //! of `fmi3DoStep` and `fmi3UpdateDiscreteStates`, the independent
 //! variable `time`.
@@ -35,12 +35,12 @@
 //! detected.
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
+use super::standard::FMI3;
 use super::types::*;
 use super::xml;
-use crate::fmi2::api::{
-    self as fmi2, Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token,
-};
-use crate::fmi2::instance::{Instance, LogCallback, Logger};
+use crate::engine::boundary::{Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token};
+use crate::engine::instance::{Instance, LogCallback, Logger};
+use crate::fmi2::api as fmi2;
 use crate::fmi2::types::{fmi2Boolean, fmi2EventInfo, fmi2False, fmi2True};
 use crate::logging::LogCategory;
 use std::ffi::{CStr, c_char};
@@ -48,8 +48,6 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 pub use super::unsupported::*;
-
-use crate::fmi2::types::fmi2Status::{fmi2Error as fmi3Error, fmi2OK as fmi3OK};
 
 fn registered_instantiation_token(index: usize) -> &'static str {
     static TOKENS: TokenCache = std::sync::OnceLock::new();
@@ -122,13 +120,14 @@ unsafe fn instantiate_fmi3(
         token.as_deref().unwrap_or("")
     );
     instantiate(Instantiation {
+        standard: &FMI3,
         function,
         name,
         interface,
         token_kind: "instantiation token",
         token,
         token_of: registered_instantiation_token,
-        logger: Logger { callback: LogCallback::Fmi3(callback), environment: instanceEnvironment },
+        logger: Logger { callback: LogCallback::Plain(callback), environment: instanceEnvironment },
         logging_on: loggingOn,
         arguments,
     })
@@ -638,8 +637,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     // events in co-simulation, never a request to stop, never early, and
     // lastSuccessfulTime the time reached, which after fmi3Discard is the
     // start of the discarded step (the values there are kept).
-    use crate::fmi2::types::fmi2Status::{fmi2Discard, fmi2Warning};
-    let stepped = matches!(status, fmi3OK | fmi2Warning | fmi2Discard);
+    let stepped = matches!(status, Status::OK | Status::Warning | Status::Discard);
     // SAFETY: the host's contract.
     if let Some(me) = unsafe { instance_of(instance) }.filter(|_| stepped) {
         // SAFETY: each pointer checked non-NULL above; the host's contract.

@@ -3,6 +3,7 @@
 //! includes rather than redefines.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
+pub use crate::engine::Status;
 use std::ffi::{c_char, c_int, c_void};
 
 pub type fmi3Instance = *mut c_void;
@@ -31,10 +32,15 @@ pub type fmi3Clock = bool;
 pub type fmi3DependencyKind = c_int;
 pub type fmi3IntervalQualifier = c_int;
 
-/// `fmi3Status` has the values of `fmi2Status` (OK 0, Warning 1, Discard 2,
-/// Error 3, Fatal 4; FMI 3.0 has no Pending, which this exporter never
-/// returns), so one Rust enum serves both.
-pub type fmi3Status = crate::fmi2::types::fmi2Status;
+/// `fmi3Status` has the values of the engine's [`Status`] (OK 0, Warning 1,
+/// Discard 2, Error 3, Fatal 4; FMI 3.0 has no Pending, which this exporter
+/// never returns), under the standard's name (the C header names it so).
+pub type fmi3Status = Status;
+pub const fmi3OK: fmi3Status = Status::OK;
+pub const fmi3Warning: fmi3Status = Status::Warning;
+pub const fmi3Discard: fmi3Status = Status::Discard;
+pub const fmi3Error: fmi3Status = Status::Error;
+pub const fmi3Fatal: fmi3Status = Status::Fatal;
 
 pub type fmi3LogMessageCallback =
     Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;

@@ -14,7 +14,6 @@
 
 use super::api::{instance_of, refuse};
 use super::types::*;
-use crate::fmi2::types::fmi2Status::{fmi2Error as fmi3Error, fmi2OK as fmi3OK};
 
 /// Every refused function, named as its C name without `fmi3`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,7 +4,7 @@
 //! asks the state machine, and runs under `catch_unwind` (`call_with`).
 
 use super::*;
-use crate::fmi2::instance::DiscreteStatesUpdate;
+use crate::engine::instance::DiscreteStatesUpdate;
 
 /// A host's array of `n` reals for a function that reads or writes the
 /// state vector: `n` must be the model's nx, and the pointer non-NULL if

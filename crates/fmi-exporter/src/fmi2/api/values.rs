@@ -240,7 +240,7 @@ pub(crate) unsafe fn get_real(
 ) -> fmi2Status {
     #[cfg(feature = "unchecked-floor")]
     // SAFETY: the benchmark's host only (see the module).
-    return unsafe { crate::fmi2::instance::unchecked_floor::get_real(c, vr, nvr, value) };
+    return unsafe { crate::engine::instance::unchecked_floor::get_real(c, vr, nvr, value) };
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.
@@ -370,7 +370,7 @@ pub(crate) unsafe fn set_real(
 ) -> fmi2Status {
     #[cfg(feature = "unchecked-floor")]
     // SAFETY: the benchmark's host only (see the module).
-    return unsafe { crate::fmi2::instance::unchecked_floor::set_real(c, vr, nvr, value) };
+    return unsafe { crate::engine::instance::unchecked_floor::set_real(c, vr, nvr, value) };
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `vr` and `value` NULL or nvr elements long.

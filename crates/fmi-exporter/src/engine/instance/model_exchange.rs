@@ -25,7 +25,7 @@ impl Instance {
     /// Refuses an array of `n` elements where the model has `expected`.
     #[cold]
     #[inline(never)]
-    fn refuse_count(&self, function: Function, argument: &str, n: usize, expected: usize, what: &str) -> fmi2Status {
+    fn refuse_count(&self, function: Function, argument: &str, n: usize, expected: usize, what: &str) -> Status {
         self.error(
             function,
             &format!("{argument} = {n}, but {} has {expected} {what}; nothing was done", self.spec.name),
@@ -33,7 +33,7 @@ impl Instance {
     }
 
     /// Checks nx against the model's number of continuous states.
-    pub fn check_state_count(&self, function: Function, nx: usize) -> Result<(), fmi2Status> {
+    pub fn check_state_count(&self, function: Function, nx: usize) -> Result<(), Status> {
         let expected = self.continuous_states.len();
         if nx == expected { Ok(()) } else { Err(self.refuse_count(function, "nx", nx, expected, "continuous states")) }
     }
@@ -41,18 +41,18 @@ impl Instance {
     /// Checks ni against the number of event indicators: this exporter's
     /// models have none (`numberOfEventIndicators="0"`); their events are
     /// time events.
-    pub fn check_event_indicator_count(&self, function: Function, ni: usize) -> Result<(), fmi2Status> {
+    pub fn check_event_indicator_count(&self, function: Function, ni: usize) -> Result<(), Status> {
         if ni == 0 { Ok(()) } else { Err(self.refuse_count(function, "ni", ni, 0, "event indicators")) }
     }
 
-    pub fn enter_event_mode(&mut self) -> fmi2Status {
+    pub fn enter_event_mode(&mut self) -> Status {
         self.state = InstanceState::EventMode;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
-    pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
         self.state = InstanceState::ContinuousTimeMode;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Event mode: the model takes its discrete changes at the current time
@@ -72,7 +72,7 @@ impl Instance {
     /// (CVODE in fmpy) evaluates the model a little past the stop time to
     /// interpolate back to it, so a declared stop time is not enforced here
     /// as `fmi2DoStep` does in co-simulation.
-    pub fn set_time(&mut self, time: f64) -> fmi2Status {
+    pub fn set_time(&mut self, time: f64) -> Status {
         let function = Function::SetTime;
         if !time.is_finite() {
             return self
@@ -82,12 +82,12 @@ impl Instance {
             self.time = time;
             self.outputs_stale = true;
         }
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Sets the continuous states after checking every one (finite and in
     /// its variable's range): a refused call changes nothing.
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
         let function = Function::SetContinuousStates;
         if let Err(status) = self.check_state_count(function, x.len()) {
             return status;
@@ -104,14 +104,14 @@ impl Instance {
         }
         self.non_finite = None;
         self.outputs_stale = true;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Brings the value store up to date (in initialization mode the states
     /// come from their start parameters) for a read of `n` states or
     /// derivatives: refused if `n` is not the number of states or a
     /// computed value is not finite.
-    fn prepare_state_read(&mut self, function: Function, n: usize) -> Result<(), fmi2Status> {
+    fn prepare_state_read(&mut self, function: Function, n: usize) -> Result<(), Status> {
         self.check_state_count(function, n)?;
         self.refresh_outputs();
         match self.non_finite {
@@ -121,7 +121,7 @@ impl Instance {
     }
 
     /// The continuous states, in the order of their derivatives.
-    pub fn get_continuous_states(&mut self, function: Function, out: &mut [f64]) -> fmi2Status {
+    pub fn get_continuous_states(&mut self, function: Function, out: &mut [f64]) -> Status {
         if let Err(status) = self.prepare_state_read(function, out.len()) {
             return status;
         }
@@ -129,11 +129,11 @@ impl Instance {
         for (slot, &(state, _)) in out.iter_mut().zip(self.continuous_states.iter()) {
             *slot = values[state as usize];
         }
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// The state derivatives at the current time, states and inputs.
-    pub fn get_derivatives(&mut self, function: Function, out: &mut [f64]) -> fmi2Status {
+    pub fn get_derivatives(&mut self, function: Function, out: &mut [f64]) -> Status {
         if let Err(status) = self.prepare_state_read(function, out.len()) {
             return status;
         }
@@ -144,17 +144,17 @@ impl Instance {
         for (slot, &(_, derivative)) in out.iter_mut().zip(self.continuous_states.iter()) {
             *slot = values[derivative as usize];
         }
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Each state's nominal value: its variable's `nominal`, else 1.
-    pub fn get_nominals_of_continuous_states(&self, function: Function, out: &mut [f64]) -> fmi2Status {
+    pub fn get_nominals_of_continuous_states(&self, function: Function, out: &mut [f64]) -> Status {
         if let Err(status) = self.check_state_count(function, out.len()) {
             return status;
         }
         for (slot, &(state, _)) in out.iter_mut().zip(self.continuous_states.iter()) {
             *slot = self.spec.variables[state as usize].nominal.unwrap_or(1.0);
         }
-        fmi2Status::fmi2OK
+        Status::OK
     }
 }

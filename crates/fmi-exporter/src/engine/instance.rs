@@ -1,6 +1,7 @@
 //! One instance of a model: the state machine, the value store, the checks
 //! on every argument, and the messages to the host's logger. Safe Rust: the
-//! C API in [`super::api`] turns raw pointers into slices before calling in.
+//! C exports of each standard (`crate::fmi2::api`, `crate::fmi3::api`) turn
+//! raw pointers into slices before calling in, through [`super::boundary`].
 //!
 //! Error policy (see the README): a call refused with `fmi2Error` because of
 //! the call order or a bad argument has no effect at all, so the instance
@@ -12,18 +13,17 @@
 
 use super::access::{self, AccessTable};
 use super::computed::ComputedValues;
+use super::snapshot::{self, InstanceSnapshot};
+use super::standard::Standard;
 use super::state::{Function, InstanceState};
-use super::types::*;
+use super::status::Status;
+use crate::ValueReference;
 use crate::logging::{LogCategory, LogFilter};
 use crate::model::{Interface, Model, ModelSpec, Values};
-use crate::snapshot::{self, InstanceSnapshot};
-use crate::standard::Standard;
 use crate::variables::{Causality, Initial, Type, Variability, Variable, format_number};
-use std::ffi::{CString, c_char, c_void};
+use std::ffi::{CString, c_char, c_int, c_void};
 
 mod model_exchange;
-#[cfg(test)]
-mod tests;
 #[cfg(feature = "unchecked-floor")]
 pub mod unchecked_floor;
 pub use model_exchange::DiscreteStatesUpdate;
@@ -44,32 +44,26 @@ pub fn time_tolerance(t: f64) -> f64 {
 #[derive(Clone, Copy)]
 pub struct Logger {
     pub callback: LogCallback,
-    pub environment: fmi2ComponentEnvironment,
+    pub environment: *mut c_void,
 }
 
-/// The host's logging function, of the standard the instance was made by.
+/// The host's logging function, in one of the two shapes the standards give it.
 #[derive(Clone, Copy)]
 pub enum LogCallback {
-    /// FMI 2.0's variadic `fmi2CallbackLogger`.
-    Fmi2(unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)),
-    /// FMI 3.0's `fmi3LogMessageCallback` (no instance name, no format).
-    Fmi3(unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status, fmi2String, fmi2String)),
+    /// Variadic, with the instance name and a format (FMI 2.0's
+    /// `fmi2CallbackLogger`).
+    Formatted(unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, ...)),
+    /// The message as it is, no instance name (FMI 3.0's
+    /// `fmi3LogMessageCallback`).
+    Plain(unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char)),
 }
 
 impl Logger {
-    /// The standard of the host's logger, which is the instance's.
-    pub fn standard(&self) -> Standard {
-        match self.callback {
-            LogCallback::Fmi2(_) => Standard::Fmi2,
-            LogCallback::Fmi3(_) => Standard::Fmi3,
-        }
-    }
-
-    /// Sends one message; to FMI 2.0's logger always through a `"%s"` format.
-    pub fn send(&self, instance_name: &CString, status: fmi2Status, category: &str, message: &str) {
+    /// Sends one message; to a formatted logger always through a `"%s"` format.
+    pub fn send(&self, instance_name: &CString, status: Status, category: &str, message: &str) {
         let category = CString::new(category).unwrap_or_default();
         match self.callback {
-            LogCallback::Fmi2(callback) => {
+            LogCallback::Formatted(callback) => {
                 let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
                 let format = c"%s";
                 // SAFETY: the host promised a valid logger for the instance's
@@ -85,7 +79,7 @@ impl Logger {
                     )
                 }
             }
-            LogCallback::Fmi3(callback) => {
+            LogCallback::Plain(callback) => {
                 let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
                 // SAFETY: as above.
                 unsafe { callback(self.environment, status, category.as_ptr(), message.as_ptr()) }
@@ -109,9 +103,12 @@ pub struct Instance {
     pub(crate) spec: &'static ModelSpec,
     /// Co-simulation or Model Exchange, as the host asked in fmi2Instantiate.
     pub(crate) interface: Interface,
+    /// The standard whose instantiation made the instance: its state
+    /// machine and the names its messages use.
+    standard: &'static Standard,
     /// The continuous states as (state, derivative) value references, in
     /// the order of the Model Exchange state vector.
-    continuous_states: Box<[(fmi2ValueReference, fmi2ValueReference)]>,
+    continuous_states: Box<[(ValueReference, ValueReference)]>,
     /// The model's GUID, which names its interface in FMU state snapshots.
     guid: String,
     name: CString,
@@ -122,7 +119,7 @@ pub struct Instance {
     last_successful_time: f64,
     /// The stop time the host declared in fmi2SetupExperiment, if any.
     stop_time: Option<f64>,
-    values: Values,
+    pub(crate) values: Values,
     /// What the getters and setters check, by value reference.
     access: AccessTable,
     /// The values the model computes: what must be finite, and what a
@@ -144,7 +141,7 @@ pub struct Instance {
     /// A variable of the store that is not finite, as found when the
     /// outputs were last brought up to date: while there is one, nothing is
     /// read and no step is taken.
-    non_finite: Option<fmi2ValueReference>,
+    non_finite: Option<ValueReference>,
     model: ModelSlot,
     /// The model's [`Model::outputs_current_after_step`], asked once per
     /// model made.
@@ -218,7 +215,7 @@ pub struct IntegerValue;
 pub struct BooleanValue;
 
 impl HostValue for RealValue {
-    type C = fmi2Real;
+    type C = f64;
     const KIND: Type = Type::Real;
     fn to_store(value: f64) -> f64 {
         value
@@ -232,30 +229,30 @@ impl HostValue for RealValue {
 }
 
 impl HostValue for IntegerValue {
-    type C = fmi2Integer;
+    type C = c_int;
     const KIND: Type = Type::Integer;
-    fn to_store(value: fmi2Integer) -> f64 {
+    fn to_store(value: c_int) -> f64 {
         value as f64
     }
-    fn from_store(value: f64) -> fmi2Integer {
-        value as fmi2Integer
+    fn from_store(value: f64) -> c_int {
+        value as c_int
     }
-    fn text(value: fmi2Integer) -> String {
+    fn text(value: c_int) -> String {
         value.to_string()
     }
 }
 
 impl HostValue for BooleanValue {
-    type C = fmi2Boolean;
+    type C = c_int;
     const KIND: Type = Type::Boolean;
     /// Any non-zero C int is true.
-    fn to_store(value: fmi2Boolean) -> f64 {
-        if value != fmi2False { 1.0 } else { 0.0 }
+    fn to_store(value: c_int) -> f64 {
+        if value != 0 { 1.0 } else { 0.0 }
     }
-    fn from_store(value: f64) -> fmi2Boolean {
-        if value != 0.0 { fmi2True } else { fmi2False }
+    fn from_store(value: f64) -> c_int {
+        if value != 0.0 { 1 } else { 0 }
     }
-    fn text(value: fmi2Boolean) -> String {
+    fn text(value: c_int) -> String {
         value.to_string()
     }
 }
@@ -268,15 +265,12 @@ fn fresh_model(spec: &ModelSpec, interface: Interface) -> Box<dyn Model> {
 }
 
 impl Instance {
-    /// A co-simulation instance.
-    pub fn new(spec: &'static ModelSpec, guid: String, name: CString, logger: Logger, logging_on: bool) -> Self {
-        Self::with_interface(spec, Interface::CoSimulation, guid, name, logger, logging_on)
-    }
-
-    /// An instance for `interface`.
+    /// An instance of `spec` for `interface`, made by `standard`'s
+    /// instantiation (whose state machine and names it keeps).
     pub fn with_interface(
         spec: &'static ModelSpec,
         interface: Interface,
+        standard: &'static Standard,
         guid: String,
         name: CString,
         logger: Logger,
@@ -286,6 +280,7 @@ impl Instance {
             magic: INSTANCE_MAGIC,
             spec,
             interface,
+            standard,
             continuous_states: spec.continuous_states().into(),
             guid,
             name,
@@ -332,24 +327,24 @@ impl Instance {
         self.time
     }
 
-    pub fn log(&self, status: fmi2Status, category: LogCategory, message: &str) {
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
         if self.filter.enabled(category) {
             self.logger.send(&self.name, status, category.name(), message);
         }
     }
 
     /// Logs `message` as the reason for refusing `function` and returns
-    /// fmi2Error.
-    pub fn error(&self, function: Function, message: &str) -> fmi2Status {
-        self.log(fmi2Status::fmi2Error, LogCategory::Error, &format!("{}: {message}", self.function_name(function)));
-        fmi2Status::fmi2Error
+    /// an error.
+    pub fn error(&self, function: Function, message: &str) -> Status {
+        self.log(Status::Error, LogCategory::Error, &format!("{}: {message}", self.function_name(function)));
+        Status::Error
     }
 
     /// The standard the instance was made by, which names everything its
     /// messages mention.
     #[inline]
-    pub fn standard(&self) -> Standard {
-        self.logger.standard()
+    pub fn standard(&self) -> &'static Standard {
+        self.standard
     }
 
     /// The C name of `function` in the instance's standard.
@@ -359,22 +354,17 @@ impl Instance {
 
     /// The state machine's verdict on calling `function` now.
     #[inline]
-    pub fn admit(&self, function: Function) -> Result<(), fmi2Status> {
+    pub fn admit(&self, function: Function) -> Result<(), Status> {
         if self.allows(function) { Ok(()) } else { Err(self.refuse_in_state(function)) }
     }
 
     /// Whether the state machine allows `function` now.
     #[inline]
-    fn allows(&self, function: Function) -> bool {
+    pub(crate) fn allows(&self, function: Function) -> bool {
         // `function` is a constant at every call site, so the interface test
-        // folds away for the common functions.
-        // An FMI 3.0 instance (the only kind with FMI 3.0's logger) follows
-        // FMI 3.0's state machine where it differs from FMI 2.0's.
-        let allowed = match self.standard() {
-            Standard::Fmi3 => function.allowed_in_fmi3(self.state),
-            Standard::Fmi2 => function.allowed_in(self.state),
-        };
-        allowed && function.interface().is_none_or(|i| i == self.interface)
+        // folds away for the common functions, and the state table's row is
+        // one load.
+        self.standard.states.allows(function, self.state) && function.interface().is_none_or(|i| i == self.interface)
     }
 
     /// Whether calls are traced (category logCalls).
@@ -387,7 +377,7 @@ impl Instance {
     /// the status it returned, which the message also carries.
     #[cold]
     #[inline(never)]
-    pub fn trace_call(&self, function: Function, state: InstanceState, arguments: &str, status: fmi2Status) {
+    pub fn trace_call(&self, function: Function, state: InstanceState, arguments: &str, status: Status) {
         let standard = self.standard();
         let message = format!(
             "{}({arguments}) in state {} -> {}",
@@ -400,7 +390,7 @@ impl Instance {
 
     #[cold]
     #[inline(never)]
-    fn refuse_in_state(&self, function: Function) -> fmi2Status {
+    fn refuse_in_state(&self, function: Function) -> Status {
         match function.interface() {
             Some(interface) if interface != self.interface => self.error(
                 function,
@@ -416,17 +406,17 @@ impl Instance {
     }
 
     /// Marks the instance unusable after an internal error.
-    pub fn fatal(&mut self, function: Function, what: &str) -> fmi2Status {
+    pub fn fatal(&mut self, function: Function, what: &str) -> Status {
         self.state = InstanceState::Fatal;
         self.log(
-            fmi2Status::fmi2Fatal,
+            Status::Fatal,
             LogCategory::Error,
             &format!("{}: internal error ({what}); the instance can no longer be used", self.function_name(function)),
         );
-        fmi2Status::fmi2Fatal
+        Status::Fatal
     }
 
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> fmi2Status {
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Status {
         let mut filter = self.filter;
         if categories.is_empty() {
             filter.set_all(logging_on);
@@ -447,7 +437,7 @@ impl Instance {
         }
         self.filter = filter;
         self.model.get().set_logging(filter.model_mask());
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Passes the model's own messages to the host's logger, if any of its
@@ -459,12 +449,12 @@ impl Instance {
         let (logger, name, categories) = (self.logger, &self.name, self.spec.log_categories);
         self.model.get().drain_log(&mut |j, message| {
             if let Some(category) = categories.get(j) {
-                logger.send(name, fmi2Status::fmi2OK, category.name, message);
+                logger.send(name, Status::OK, category.name, message);
             }
         });
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> fmi2Status {
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
         let function = Function::SetupExperiment;
         if !start_time.is_finite() {
             return self.error(function, &format!("startTime {} is not finite", format_number(start_time)));
@@ -487,16 +477,16 @@ impl Instance {
         self.time = start_time;
         self.last_successful_time = start_time;
         self.stop_time = stop_time;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
-    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
+    pub fn enter_initialization_mode(&mut self) -> Status {
         self.state = InstanceState::InitializationMode;
         self.outputs_stale = true;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
-    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
+    pub fn exit_initialization_mode(&mut self) -> Status {
         if let Err(message) = self.model.get().validate(&self.values) {
             return self.error(Function::ExitInitializationMode, &message);
         }
@@ -510,17 +500,17 @@ impl Instance {
             // (fmi2NewDiscreteStates) before it integrates.
             Interface::ModelExchange => InstanceState::EventMode,
         };
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
-    pub fn terminate(&mut self) -> fmi2Status {
+    pub fn terminate(&mut self) -> Status {
         self.state = InstanceState::Terminated;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Back to the state right after instantiation, keeping the logger, the
     /// log filter and the FMU states (a host may restore one after a reset).
-    pub fn reset(&mut self) -> fmi2Status {
+    pub fn reset(&mut self) -> Status {
         self.state = InstanceState::Instantiated;
         self.time = 0.0;
         self.last_successful_time = 0.0;
@@ -529,13 +519,13 @@ impl Instance {
         self.install(fresh_model(self.spec, self.interface));
         self.outputs_stale = true;
         self.non_finite = None;
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Looks up `vr` and checks that it is of the type the caller uses.
     /// On the hot path of every getter and setter: the refusal is out of line.
     #[inline]
-    fn lookup(&self, function: Function, vr: fmi2ValueReference, kind: Type) -> Result<&'static Variable, fmi2Status> {
+    fn lookup(&self, function: Function, vr: ValueReference, kind: Type) -> Result<&'static Variable, Status> {
         match self.spec.variable(vr) {
             Some(variable) if variable.kind == kind => Ok(variable),
             found => Err(self.refuse_lookup(function, vr, kind, found)),
@@ -544,17 +534,11 @@ impl Instance {
 
     #[cold]
     #[inline(never)]
-    fn refuse_lookup(
-        &self,
-        function: Function,
-        vr: fmi2ValueReference,
-        kind: Type,
-        found: Option<&Variable>,
-    ) -> fmi2Status {
+    fn refuse_lookup(&self, function: Function, vr: ValueReference, kind: Type, found: Option<&Variable>) -> Status {
         let message = match found {
-            // FMI 3.0 numbers the independent variable `time` after the
-            // declared ones (fmi3::xml::time_value_reference).
-            None if matches!(self.logger.callback, LogCallback::Fmi3(_)) => format!(
+            // A standard that declares the independent variable `time`
+            // numbers it after the declared ones (FMI 3.0).
+            None if self.standard.time_after_declared_variables => format!(
                 "value reference {vr} does not exist in {} (valid: 0 to {}, and {} for time)",
                 self.spec.name,
                 self.spec.variables.len().saturating_sub(1),
@@ -615,7 +599,7 @@ impl Instance {
     /// runs this outside its unwinding guard: it calls no model code, and
     /// nothing in it can panic.
     #[inline(always)]
-    pub fn read_ready<T: HostValue>(&self, function: Function, vrs: &[fmi2ValueReference], out: &mut [T::C]) -> bool {
+    pub fn read_ready<T: HostValue>(&self, function: Function, vrs: &[ValueReference], out: &mut [T::C]) -> bool {
         let ready = self.allows(function) && !self.tracing() && !self.outputs_stale && self.non_finite.is_none();
         match self.access.readable(vrs, T::KIND) {
             Some(flags) if ready && flags & access::DERIVATIVE == 0 => {
@@ -629,7 +613,7 @@ impl Instance {
     /// Copies the values of `vrs`, which [`AccessTable::readable`] has
     /// found, into `out`.
     #[inline(always)]
-    fn copy_out<T: HostValue>(&self, vrs: &[fmi2ValueReference], out: &mut [T::C]) {
+    fn copy_out<T: HostValue>(&self, vrs: &[ValueReference], out: &mut [T::C]) {
         let values = self.values.as_slice();
         debug_assert_eq!(values.len(), self.access.variable_count());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
@@ -642,12 +626,7 @@ impl Instance {
 
     /// Reads the values of `vrs` into `out` (of the same length).
     #[inline(always)]
-    pub fn get<T: HostValue>(
-        &mut self,
-        function: Function,
-        vrs: &[fmi2ValueReference],
-        out: &mut [T::C],
-    ) -> fmi2Status {
+    pub fn get<T: HostValue>(&mut self, function: Function, vrs: &[ValueReference], out: &mut [T::C]) -> Status {
         // All references are checked before anything is written.
         let Some(flags) = self.access.readable(vrs, T::KIND) else {
             return self.refuse_get(function, vrs, T::KIND);
@@ -671,22 +650,22 @@ impl Instance {
             return self.refuse_non_finite(function, vr);
         }
         self.copy_out::<T>(vrs, out);
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Why [`AccessTable::readable`] refused `vrs`: the first of them that
     /// is no variable of type `kind`.
     #[cold]
     #[inline(never)]
-    fn refuse_get(&self, function: Function, vrs: &[fmi2ValueReference], kind: Type) -> fmi2Status {
-        vrs.iter().find_map(|&vr| self.lookup(function, vr, kind).err()).unwrap_or(fmi2Status::fmi2Error)
+    fn refuse_get(&self, function: Function, vrs: &[ValueReference], kind: Type) -> Status {
+        vrs.iter().find_map(|&vr| self.lookup(function, vr, kind).err()).unwrap_or(Status::Error)
     }
 
     /// The first variable in the store that is not finite, if any. Inputs
     /// and parameters are checked when set, so this finds a computed output
     /// that the model could not compute (absurd inputs or parameters).
     #[inline]
-    fn first_non_finite(&self) -> Option<fmi2ValueReference> {
+    fn first_non_finite(&self) -> Option<ValueReference> {
         self.computed.first_non_finite(self.values.as_slice())
     }
 
@@ -694,7 +673,7 @@ impl Instance {
     /// from (the inputs, largest first, or the time and the parameters).
     #[cold]
     #[inline(never)]
-    fn non_finite_reason(&self, vr: fmi2ValueReference) -> String {
+    fn non_finite_reason(&self, vr: ValueReference) -> String {
         let values = self.values.as_slice();
         let name = self.spec.variable(vr).map_or("?", |v| v.name);
         let mut inputs: Vec<(&str, f64)> = self
@@ -720,7 +699,7 @@ impl Instance {
 
     #[cold]
     #[inline(never)]
-    fn refuse_non_finite(&self, function: Function, vr: fmi2ValueReference) -> fmi2Status {
+    fn refuse_non_finite(&self, function: Function, vr: ValueReference) -> Status {
         self.error(function, &format!("{}; nothing was read", self.non_finite_reason(vr)))
     }
 
@@ -752,11 +731,11 @@ impl Instance {
     pub fn directional_derivative(
         &mut self,
         function: Function,
-        unknowns: &[fmi2ValueReference],
-        knowns: &[fmi2ValueReference],
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
         seed: &[f64],
         out: &mut [f64],
-    ) -> fmi2Status {
+    ) -> Status {
         let knowns_text = || {
             let names: Vec<&str> = self
                 .spec
@@ -813,7 +792,7 @@ impl Instance {
             }
         }
         if unknowns.is_empty() {
-            return fmi2Status::fmi2OK;
+            return Status::OK;
         }
         self.refresh_outputs();
         if let Some(vr) = self.non_finite {
@@ -845,7 +824,7 @@ impl Instance {
         for (slot, &vr) in out.iter_mut().zip(unknowns) {
             *slot = tangent[vr as usize];
         }
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Why [`AccessTable::settable`] refused `incoming` for `vrs`: the
@@ -853,12 +832,7 @@ impl Instance {
     /// first value that fails one, for the message.
     #[cold]
     #[inline(never)]
-    fn refuse_set<T: HostValue>(
-        &self,
-        function: Function,
-        vrs: &[fmi2ValueReference],
-        incoming: &[T::C],
-    ) -> fmi2Status {
+    fn refuse_set<T: HostValue>(&self, function: Function, vrs: &[ValueReference], incoming: &[T::C]) -> Status {
         for (&vr, &value) in vrs.iter().zip(incoming) {
             let value = T::to_store(value);
             let variable = match self.lookup(function, vr, T::KIND) {
@@ -877,7 +851,7 @@ impl Instance {
 
     #[cold]
     #[inline(never)]
-    fn refuse_setting(&self, function: Function, variable: &Variable) -> fmi2Status {
+    fn refuse_setting(&self, function: Function, variable: &Variable) -> Status {
         let reason = if let Some(parameter) = variable.initial_value_from {
             format!(
                 "{} is computed by the model and cannot be set; its initial value is the parameter {parameter}",
@@ -908,12 +882,7 @@ impl Instance {
     /// no model code (the model hears of the inputs at its next call, see
     /// `ModelSlot`), and nothing in it can panic.
     #[inline(always)]
-    pub fn write_ready<T: HostValue>(
-        &mut self,
-        function: Function,
-        vrs: &[fmi2ValueReference],
-        incoming: &[T::C],
-    ) -> bool {
+    pub fn write_ready<T: HostValue>(&mut self, function: Function, vrs: &[ValueReference], incoming: &[T::C]) -> bool {
         if !self.allows(function) || self.tracing() {
             return false;
         }
@@ -928,12 +897,7 @@ impl Instance {
 
     /// Stores `incoming` (of the same length as `vrs`) after checking all.
     #[inline(always)]
-    pub fn set<T: HostValue>(
-        &mut self,
-        function: Function,
-        vrs: &[fmi2ValueReference],
-        incoming: &[T::C],
-    ) -> fmi2Status {
+    pub fn set<T: HostValue>(&mut self, function: Function, vrs: &[ValueReference], incoming: &[T::C]) -> Status {
         let wanted = access::state_bit(self.state) | access::kind_bit(T::KIND);
         // Every value is checked before any is stored: a refused call
         // changes nothing.
@@ -958,13 +922,13 @@ impl Instance {
             self.model.get().parameters_changed(&self.values);
         }
         self.note_set(flags);
-        fmi2Status::fmi2OK
+        Status::OK
     }
 
     /// Stores `incoming` for `vrs`, which [`AccessTable::settable`] has
     /// found.
     #[inline(always)]
-    fn store<T: HostValue>(&mut self, vrs: &[fmi2ValueReference], incoming: &[T::C]) {
+    fn store<T: HostValue>(&mut self, vrs: &[ValueReference], incoming: &[T::C]) {
         let values = self.values.as_mut_slice();
         debug_assert_eq!(values.len(), self.access.variable_count());
         for (&vr, &value) in vrs.iter().zip(incoming) {
@@ -990,7 +954,7 @@ impl Instance {
     }
 
     #[inline(always)]
-    pub fn do_step(&mut self, current_communication_point: f64, step: f64) -> fmi2Status {
+    pub fn do_step(&mut self, current_communication_point: f64, step: f64) -> Status {
         let end = current_communication_point + step;
         // Comparisons that NaN and the infinities fail (the time is finite).
         let valid = step > 0.0
@@ -1030,7 +994,7 @@ impl Instance {
                 self.non_finite = None;
                 self.outputs_stale = !self.outputs_current_after_step;
                 self.derivatives_changed();
-                fmi2Status::fmi2OK
+                Status::OK
             }
             Err((message, model)) => self.discard_step(current_communication_point, step, &message, model),
         }
@@ -1040,7 +1004,7 @@ impl Instance {
     /// checks are on the hot path, the messages are not).
     #[cold]
     #[inline(never)]
-    fn refuse_step(&self, current_communication_point: f64, step: f64) -> fmi2Status {
+    fn refuse_step(&self, current_communication_point: f64, step: f64) -> Status {
         let function = Function::DoStep;
         if !(step > 0.0 && step.is_finite()) {
             return self.error(
@@ -1085,16 +1049,16 @@ impl Instance {
     /// an FMU state is restored or the instance reset.
     #[cold]
     #[inline(never)]
-    fn discard_step(&mut self, from: f64, step: f64, reason: &str, model: ModelAfterDiscard) -> fmi2Status {
+    fn discard_step(&mut self, from: f64, step: f64, reason: &str, model: ModelAfterDiscard) -> Status {
         self.computed.put_back(self.values.as_mut_slice());
         self.derivatives_changed();
         let (from, step, kept) = (format_number(from), format_number(step), format_number(self.time));
         let [do_step, set_fmu_state, reset] =
             [Function::DoStep, Function::SetFMUstate, Function::Reset].map(|f| self.function_name(f));
-        if self.standard() == Standard::Fmi3 {
+        if self.standard.discarded_step_stays_in_step_mode {
             if model == ModelAfterDiscard::Unchanged {
                 self.log(
-                    fmi2Status::fmi2Discard,
+                    Status::Discard,
                     LogCategory::Discard,
                     &format!(
                         "{do_step}: step from t = {from} by {step} discarded: {reason}; the instance is as it was \
@@ -1102,7 +1066,7 @@ impl Instance {
                          FMU state with {set_fmu_state}, or start again with {reset}"
                     ),
                 );
-                return fmi2Status::fmi2Discard;
+                return Status::Discard;
             }
             self.state = InstanceState::StepFailed;
             return self.error(
@@ -1116,14 +1080,14 @@ impl Instance {
         }
         self.state = InstanceState::StepFailed;
         self.log(
-            fmi2Status::fmi2Discard,
+            Status::Discard,
             LogCategory::Discard,
             &format!(
                 "{do_step}: step from t = {from} by {step} discarded: {reason}; the values at t = {kept} are \
                  kept. To go on, restore an earlier FMU state with {set_fmu_state}, or start again with {reset}"
             ),
         );
-        fmi2Status::fmi2Discard
+        Status::Discard
     }
 
     pub fn last_successful_time(&self) -> f64 {
@@ -1158,7 +1122,7 @@ impl Instance {
     /// correct checksum can fail these checks.
     pub fn check_snapshot(&self, bytes: &[u8]) -> Result<(InstanceSnapshot, Box<dyn Model>), String> {
         let snapshot = snapshot::decode(bytes, self.spec.name, &self.guid, self.spec.variables.len())?;
-        if !Function::GetFMUstate.allowed_in(snapshot.state) {
+        if !self.standard.states.allows(Function::GetFMUstate, snapshot.state) {
             return Err(format!(
                 "the FMU state is in state {}, in which no FMU state can be saved",
                 self.standard().state(snapshot.state)
@@ -1234,7 +1198,7 @@ impl Instance {
     }
 
     /// Restores a snapshot; on error the instance is unchanged.
-    pub fn restore(&mut self, function: Function, bytes: &[u8]) -> fmi2Status {
+    pub fn restore(&mut self, function: Function, bytes: &[u8]) -> Status {
         match self.check_snapshot(bytes) {
             Ok((snapshot, model)) => {
                 self.state = snapshot.state;
@@ -1246,7 +1210,7 @@ impl Instance {
                 self.values.as_mut_slice().copy_from_slice(&snapshot.values);
                 self.non_finite = self.first_non_finite();
                 self.install(model);
-                fmi2Status::fmi2OK
+                Status::OK
             }
             Err(message) => self.error(function, &format!("{message}; the instance was left as it was")),
         }

@@ -25,7 +25,7 @@ pub fn models() -> &'static [&'static ModelSpec] {
 #[macro_export]
 macro_rules! export_models {
     ($($spec:expr),+ $(,)?) => {
-        /// The models this binary exports (read by `fmi_exporter::registry::models`).
+        /// The models this binary exports (read by `fmi_exporter::engine::registry::models`).
         #[unsafe(no_mangle)]
         pub fn fmi_exporter_models() -> &'static [&'static $crate::ModelSpec] {
             static MODELS: &[&$crate::ModelSpec] = &[$(&$spec),+];

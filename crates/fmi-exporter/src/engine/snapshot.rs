@@ -1,4 +1,4 @@
-//! FMU state snapshots (`fmi2GetFMUstate` & co.) and their serialized form.
+//! FMU state snapshots (what a host gets and sets as an FMU state) and their serialized form.
 //!
 //! A snapshot is kept in memory in exactly its serialized form, so saving,
 //! restoring and serializing all go through one encoder and one checked
@@ -22,7 +22,7 @@
 //! Magic and version stay outside the postcard body, so a foreign or a
 //! future format is recognised before anything else is read.
 
-use crate::fmi2::state::InstanceState;
+use super::state::InstanceState;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"FMIXSTAT";

@@ -13,17 +13,14 @@
 //! pointer, an unknown value reference or a wrong call order is not caught.
 
 use super::Instance;
-use crate::fmi2::types::*;
+use crate::ValueReference;
+use crate::engine::Status;
+use std::ffi::c_void;
 
 /// # Safety
 /// `c` is a live co-simulation instance, `vr` and `value` hold `nvr`
 /// elements, every value reference names a Real variable.
-pub unsafe fn get_real(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
+pub unsafe fn get_real(c: *mut c_void, vr: *const ValueReference, nvr: usize, value: *mut f64) -> Status {
     // SAFETY: the caller's contract.
     let (instance, vrs, out) = unsafe {
         (&mut *(c as *mut Instance), std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr))
@@ -37,17 +34,12 @@ pub unsafe fn get_real(
         // SAFETY: the caller's contract on the value references.
         *slot = unsafe { *values.get_unchecked(vr as usize) };
     }
-    fmi2Status::fmi2OK
+    Status::OK
 }
 
 /// # Safety
 /// As [`get_real`], and every value reference names an input.
-pub unsafe fn set_real(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
+pub unsafe fn set_real(c: *mut c_void, vr: *const ValueReference, nvr: usize, value: *const f64) -> Status {
     // SAFETY: the caller's contract.
     let (instance, vrs, incoming) = unsafe {
         (&mut *(c as *mut Instance), std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr))
@@ -61,12 +53,12 @@ pub unsafe fn set_real(
     if instance.inputs_feed_through {
         instance.outputs_stale = true;
     }
-    fmi2Status::fmi2OK
+    Status::OK
 }
 
 /// # Safety
 /// `c` is a live co-simulation instance after initialization.
-pub unsafe fn do_step(c: fmi2Component, current_communication_point: f64, step: f64) -> fmi2Status {
+pub unsafe fn do_step(c: *mut c_void, current_communication_point: f64, step: f64) -> Status {
     // SAFETY: the caller's contract.
     let instance = unsafe { &mut *(c as *mut Instance) };
     if instance.outputs_stale {
@@ -75,5 +67,5 @@ pub unsafe fn do_step(c: fmi2Component, current_communication_point: f64, step: 
     let outcome = instance.model.get().do_step(&mut instance.values, current_communication_point, step);
     instance.time = current_communication_point + step;
     instance.outputs_stale = !instance.outputs_current_after_step;
-    if outcome.is_ok() { fmi2Status::fmi2OK } else { fmi2Status::fmi2Discard }
+    if outcome.is_ok() { Status::OK } else { Status::Discard }
 }
