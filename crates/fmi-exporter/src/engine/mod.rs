@@ -4,7 +4,9 @@
 //! ([`instance`]: lifecycle, values with their checks, derivatives, steps,
 //! FMU states, Model Exchange), its state machine as data ([`state`]), the
 //! names and table of each standard as data ([`standard`]), FMU state
-//! snapshots ([`snapshot`]) and the models of the binary ([`registry`]).
+//! snapshots ([`snapshot`]), the models of the binary ([`registry`]), and
+//! the work of every exported function ([`work`]), which each standard's
+//! C exports run.
 //!
 //! Rules (checked by `tests/engine_rules.rs` of this crate): nothing here
 //! names either standard's module or C types (comments may cite the
@@ -20,5 +22,6 @@ pub mod snapshot;
 pub mod standard;
 pub mod state;
 pub mod status;
+pub mod work;
 
 pub use status::Status;

@@ -243,6 +243,17 @@ impl Function {
         }
     }
 
+    /// Whether the standards' state tables may differ on this function's
+    /// row (FMI 3.0 enters event mode from continuous-time mode only, and
+    /// reads derivatives and nominals in initialization mode but not
+    /// nominals when instantiated); every other row is the shared table's,
+    /// so a call of such a function (each call site names a constant one)
+    /// tests the state against a constant mask, with no load of its
+    /// instance's table.
+    pub const fn row_varies(self) -> bool {
+        matches!(self, Self::EnterEventMode | Self::GetDerivatives | Self::GetNominalsOfContinuousStates)
+    }
+
     /// The states in which the table both standards share admits the function.
     const fn shared_allowed_states(self) -> u16 {
         match self {
@@ -285,6 +296,9 @@ impl Function {
     }
 }
 
+/// The shared table, whose rows are constants at every call site.
+const SHARED: StateTable = StateTable::shared();
+
 /// Which function may be called in which state: a mask of states for each
 /// function (one load and one bit test on every call).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -302,8 +316,11 @@ impl StateTable {
         StateTable(masks)
     }
 
-    /// This table with `function` admitted in `states` only.
+    /// This table with `function` admitted in `states` only: only a row
+    /// that [varies](Function::row_varies) (checked when the table is made,
+    /// at compile time).
     pub const fn with(mut self, function: Function, states: &[InstanceState]) -> Self {
+        assert!(function.row_varies(), "a standard's table differs from the shared one only on the rows that vary");
         self.0[function as usize] = mask(states);
         self
     }
@@ -311,7 +328,8 @@ impl StateTable {
     /// Whether `function` may be called in `state`.
     #[inline]
     pub fn allows(&self, function: Function, state: InstanceState) -> bool {
-        self.0[function as usize] & state.bit() != 0
+        let row = if function.row_varies() { self.0[function as usize] } else { SHARED.0[function as usize] };
+        row & state.bit() != 0
     }
 }
 

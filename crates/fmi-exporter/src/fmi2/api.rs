@@ -19,15 +19,13 @@ use super::standard::FMI2;
 use super::types::*;
 use super::xml;
 use crate::boundary;
-pub(crate) use crate::engine::boundary::{
-    Component, Instantiation, TokenCache, array, array_mut, call, call_with, instantiate, listed, null_argument,
-    registered_token,
+use crate::engine::boundary::{
+    Component, Instantiation, TokenCache, call_with, instantiate, null_argument, registered_token,
 };
-use crate::engine::instance::{BooleanValue, HostValue, Instance, IntegerValue, LogCallback, Logger, RealValue};
+use crate::engine::instance::{Instance, LogCallback, Logger};
 use crate::engine::state::Function;
-use crate::variables::format_number;
+pub(crate) use crate::engine::work::*;
 use std::ffi::{CStr, c_char};
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 mod fmu_state;
@@ -108,29 +106,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     unsafe { free_instance(c) }
 }
 
-/// The work of `fmi2FreeInstance`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2FreeInstance` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn free_instance(c: fmi2Component) {
-    let raw = c;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    let mut allowed = false;
-    call(c, Function::FreeInstance, |_| {
-        allowed = true;
-        fmi2OK
-    });
-    if allowed {
-        // SAFETY: `call` found a live instance at `raw`, made by Box::into_raw
-        // in fmi2Instantiate and freed only here.
-        let mut instance = unsafe { Box::from_raw(raw as *mut Instance) };
-        instance.magic = 0;
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
-    }
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -140,44 +115,6 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { set_debug_logging(c, loggingOn, nCategories, categories) }
-}
-
-/// The work of `fmi2SetDebugLogging`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2SetDebugLogging` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn set_debug_logging(
-    c: fmi2Component,
-    loggingOn: fmi2Boolean,
-    nCategories: usize,
-    categories: *const fmi2String,
-) -> fmi2Status {
-    let arguments = |_| {
-        let show = |p: fmi2String| {
-            // SAFETY: a non-NULL category is a NUL-terminated string (FMI 2.0).
-            if p.is_null() { "NULL".into() } else { format!("\"{}\"", unsafe { CStr::from_ptr(p) }.to_string_lossy()) }
-        };
-        // SAFETY: the standard makes `categories` NULL or nCategories strings.
-        let names = unsafe { listed(categories, nCategories, show) };
-        format!("loggingOn = {loggingOn}, nCategories = {nCategories}, categories = {names}")
-    };
-    boundary!(c, Function::SetDebugLogging, arguments, |instance| {
-        // SAFETY: the standard makes `categories` NULL or nCategories strings.
-        let Some(categories) = (unsafe { array(categories, nCategories) }) else {
-            return null_argument(instance, Function::SetDebugLogging, "categories");
-        };
-        let mut names = Vec::with_capacity(categories.len());
-        for &category in categories {
-            if category.is_null() {
-                return null_argument(instance, Function::SetDebugLogging, "categories[i]");
-            }
-            // SAFETY: a non-NULL category is a NUL-terminated string (FMI 2.0).
-            names.push(unsafe { CStr::from_ptr(category) }.to_string_lossy().into_owned());
-        }
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        instance.set_debug_logging(loggingOn != fmi2False, &names)
-    })
 }
 
 // ---------------------------------------------------------------------------
@@ -196,49 +133,10 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     unsafe { setup_experiment(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime) }
 }
 
-/// The work of `fmi2SetupExperiment`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2SetupExperiment` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn setup_experiment(
-    c: fmi2Component,
-    toleranceDefined: fmi2Boolean,
-    tolerance: fmi2Real,
-    startTime: fmi2Real,
-    stopTimeDefined: fmi2Boolean,
-    stopTime: fmi2Real,
-) -> fmi2Status {
-    // The tolerance goes to the model (Model::setup_experiment); a defined
-    // stop time is enforced by fmi2DoStep.
-    let defined_tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
-    let stop_time = (stopTimeDefined != fmi2False).then_some(stopTime);
-    let arguments = |_| {
-        format!(
-            "toleranceDefined = {toleranceDefined}, tolerance = {}, startTime = {}, stopTimeDefined = {stopTimeDefined}, stopTime = {}",
-            format_number(tolerance),
-            format_number(startTime),
-            format_number(stopTime)
-        )
-    };
-    boundary!(c, Function::SetupExperiment, arguments, |instance| {
-        instance.setup_experiment(defined_tolerance, startTime, stop_time)
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { enter_initialization_mode(c) }
-}
-
-/// The work of `fmi2EnterInitializationMode`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2EnterInitializationMode` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn enter_initialization_mode(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::EnterInitializationMode, Instance::enter_initialization_mode)
 }
 
 #[unsafe(no_mangle)]
@@ -247,43 +145,16 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
     unsafe { exit_initialization_mode(c) }
 }
 
-/// The work of `fmi2ExitInitializationMode`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2ExitInitializationMode` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn exit_initialization_mode(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::ExitInitializationMode, Instance::exit_initialization_mode)
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { terminate(c) }
 }
 
-/// The work of `fmi2Terminate`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2Terminate` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn terminate(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::Terminate, Instance::terminate)
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { reset(c) }
-}
-
-/// The work of `fmi2Reset`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2Reset` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn reset(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::Reset, Instance::reset)
 }
 
 // ---------------------------------------------------------------------------
@@ -298,36 +169,6 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { do_step(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint) }
-}
-
-/// The work of `fmi2DoStep`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2DoStep` (FMI 2.0).
-#[inline(always)]
-#[cfg_attr(feature = "unchecked-floor", allow(unreachable_code, unused_variables))]
-pub(crate) unsafe fn do_step(
-    c: fmi2Component,
-    currentCommunicationPoint: fmi2Real,
-    communicationStepSize: fmi2Real,
-    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-) -> fmi2Status {
-    #[cfg(feature = "unchecked-floor")]
-    // SAFETY: the benchmark's host only (see the module).
-    return unsafe {
-        crate::engine::instance::unchecked_floor::do_step(c, currentCommunicationPoint, communicationStepSize)
-    };
-    let _ = noSetFMUStatePriorToCurrentPoint;
-    let arguments = move |_| {
-        format!(
-            "currentCommunicationPoint = {}, communicationStepSize = {}, noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}",
-            format_number(currentCommunicationPoint),
-            format_number(communicationStepSize)
-        )
-    };
-    boundary!(c, Function::DoStep, arguments, |instance| {
-        instance.do_step(currentCommunicationPoint, communicationStepSize)
-    })
 }
 
 /// Steps are synchronous, so no step is ever in progress to cancel; the

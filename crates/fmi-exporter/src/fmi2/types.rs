@@ -76,14 +76,6 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
-/// What `fmi2NewDiscreteStates` reports (Model Exchange).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct fmi2EventInfo {
-    pub newDiscreteStatesNeeded: fmi2Boolean,
-    pub terminateSimulation: fmi2Boolean,
-    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
-    pub valuesOfContinuousStatesChanged: fmi2Boolean,
-    pub nextEventTimeDefined: fmi2Boolean,
-    pub nextEventTime: fmi2Real,
-}
+/// What `fmi2NewDiscreteStates` reports (Model Exchange): the engine's
+/// [`EventInfo`](crate::engine::work::EventInfo), laid out as the standard's struct.
+pub type fmi2EventInfo = crate::engine::work::EventInfo;

@@ -40,12 +40,16 @@ use super::types::*;
 use super::xml;
 use crate::engine::boundary::{Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token};
 use crate::engine::instance::{Instance, LogCallback, Logger};
-use crate::fmi2::api as fmi2;
-use crate::fmi2::types::{fmi2Boolean, fmi2EventInfo, fmi2False, fmi2True};
+use crate::engine::work;
+use crate::engine::work::EventInfo;
 use crate::logging::LogCategory;
-use std::ffi::{CStr, c_char};
+use std::ffi::{CStr, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
+
+/// The engine's booleans are C ints (non-zero is true).
+const FALSE: c_int = 0;
+const TRUE: c_int = 1;
 
 pub use super::unsupported::*;
 
@@ -232,7 +236,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     // SAFETY: the host's contract.
-    unsafe { fmi2::free_instance(instance) }
+    unsafe { work::free_instance(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -243,11 +247,11 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     // SAFETY: the host's contract; the arrays are the same C types.
-    unsafe { fmi2::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
+    unsafe { work::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
 }
 
-fn boolean(value: bool) -> fmi2Boolean {
-    if value { fmi2True } else { fmi2False }
+fn boolean(value: bool) -> c_int {
+    if value { TRUE } else { FALSE }
 }
 
 // ---------------------------------------------------------------------------
@@ -266,7 +270,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     // the second is only reached if the first accepted the times.
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::setup_experiment(
+        work::setup_experiment(
             instance,
             boolean(toleranceDefined),
             tolerance,
@@ -279,25 +283,25 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
         return status;
     }
     // SAFETY: the host's contract.
-    unsafe { fmi2::enter_initialization_mode(instance) }
+    unsafe { work::enter_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::exit_initialization_mode(instance) }
+    unsafe { work::exit_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::terminate(instance) }
+    unsafe { work::terminate(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::reset(instance) }
+    unsafe { work::reset(instance) }
 }
 
 // ---------------------------------------------------------------------------
@@ -339,7 +343,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     // among the references is no variable of the store and fails them).
     if nValueReferences == nValues
         // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { fmi2::real_read_ready(instance, valueReferences, nValueReferences, values) }
+        && unsafe { work::real_read_ready(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
     }
@@ -360,7 +364,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
             let others: Vec<fmi3ValueReference> = vrs.iter().copied().filter(|&v| v != time).collect();
             let mut read = vec![0.0; others.len()];
             // SAFETY: both arrays are ours and `others.len()` long.
-            let status = unsafe { fmi2::get_real(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
+            let status = unsafe { work::get_real(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
             if status == fmi3OK {
                 let mut read = read.into_iter();
                 for (slot, &v) in out.iter_mut().zip(vrs) {
@@ -371,7 +375,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         }
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::real_read_in_full(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::real_read_in_full(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -388,7 +392,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     // changing nothing).
     if nValueReferences == nValues
         // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { fmi2::real_write_ready(instance, valueReferences, nValueReferences, values) }
+        && unsafe { work::real_write_ready(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
     }
@@ -405,7 +409,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
         return unsafe { refuse(instance, NAME, reason) };
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::real_write_in_full(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::real_write_in_full(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -421,7 +425,7 @@ pub unsafe extern "C" fn fmi3GetInt32(
         return fmi3Error;
     }
     // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::get_integer(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::get_integer(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -437,10 +441,10 @@ pub unsafe extern "C" fn fmi3SetInt32(
         return fmi3Error;
     }
     // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::set_integer(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::set_integer(instance, valueReferences, nValueReferences, values) }
 }
 
-/// fmi3Boolean is a one-byte C bool, fmi2Boolean an int: the values go
+/// fmi3Boolean is a one-byte C bool, c_int an int: the values go
 /// through a copy.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetBoolean(
@@ -454,17 +458,17 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     if !unsafe { scalars(instance, "fmi3GetBoolean", nValueReferences, nValues) } {
         return fmi3Error;
     }
-    let mut read = vec![fmi2False; nValues];
+    let mut read = vec![FALSE; nValues];
     // A NULL `values` stays NULL, for fmi2GetBoolean to refuse.
     let target = if values.is_null() && nValues > 0 { ptr::null_mut() } else { read.as_mut_ptr() };
     // SAFETY: the host's contract on `valueReferences`; `target` is ours.
-    let status = unsafe { fmi2::get_boolean(instance, valueReferences, nValueReferences, target) };
+    let status = unsafe { work::get_boolean(instance, valueReferences, nValueReferences, target) };
     if status == fmi3OK
         // SAFETY: the host's contract on `values`.
         && let Some(out) = unsafe { array_mut(values, nValues) }
     {
         for (slot, value) in out.iter_mut().zip(read) {
-            *slot = value != fmi2False;
+            *slot = value != FALSE;
         }
     }
     status
@@ -484,11 +488,11 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     }
     // Read as bytes: any non-zero byte is true.
     // SAFETY: the host's contract on `values` (one byte each).
-    let copied: Option<Vec<fmi2Boolean>> =
+    let copied: Option<Vec<c_int>> =
         unsafe { array(values as *const u8, nValues) }.map(|bytes| bytes.iter().map(|&b| boolean(b != 0)).collect());
     let source = copied.as_ref().map_or(ptr::null(), |v| v.as_ptr());
     // SAFETY: the host's contract on `valueReferences`; `source` is ours or NULL.
-    unsafe { fmi2::set_boolean(instance, valueReferences, nValueReferences, source) }
+    unsafe { work::set_boolean(instance, valueReferences, nValueReferences, source) }
 }
 
 // Functions of features these FMUs do not provide, each refused with its
@@ -502,19 +506,19 @@ pub unsafe extern "C" fn fmi3SetBoolean(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::get_fmu_state(instance, FMUState) }
+    unsafe { work::get_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::set_fmu_state(instance, FMUState) }
+    unsafe { work::set_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::free_fmu_state(instance, FMUState) }
+    unsafe { work::free_fmu_state(instance, FMUState) }
 }
 
 #[unsafe(no_mangle)]
@@ -524,7 +528,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::serialized_fmu_state_size(instance, FMUState, size) }
+    unsafe { work::serialized_fmu_state_size(instance, FMUState, size) }
 }
 
 #[unsafe(no_mangle)]
@@ -535,7 +539,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::serialize_fmu_state(instance, FMUState, serializedState as *mut c_char, size) }
+    unsafe { work::serialize_fmu_state(instance, FMUState, serializedState as *mut c_char, size) }
 }
 
 #[unsafe(no_mangle)]
@@ -546,7 +550,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
     // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::deserialize_fmu_state(instance, serializedState as *const c_char, size, FMUState) }
+    unsafe { work::deserialize_fmu_state(instance, serializedState as *const c_char, size, FMUState) }
 }
 
 #[unsafe(no_mangle)]
@@ -570,7 +574,7 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
         return unsafe { refuse(instance, NAME, &reason) };
     }
     // SAFETY: the host's contract.
-    unsafe { fmi2::get_directional_derivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
+    unsafe { work::get_directional_derivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
 }
 
 // ---------------------------------------------------------------------------
@@ -624,7 +628,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     }
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::do_step(
+        work::do_step(
             instance,
             currentCommunicationPoint,
             communicationStepSize,
@@ -657,13 +661,13 @@ pub unsafe extern "C" fn fmi3DoStep(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::enter_event_mode(instance) }
+    unsafe { work::enter_event_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::enter_continuous_time_mode(instance) }
+    unsafe { work::enter_continuous_time_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -689,24 +693,24 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     if let Err(status) = unsafe { check_outputs(instance, NAME, &flags) } {
         return status;
     }
-    let mut info = fmi2EventInfo {
-        newDiscreteStatesNeeded: fmi2False,
-        terminateSimulation: fmi2False,
-        nominalsOfContinuousStatesChanged: fmi2False,
-        valuesOfContinuousStatesChanged: fmi2False,
-        nextEventTimeDefined: fmi2False,
+    let mut info = EventInfo {
+        newDiscreteStatesNeeded: FALSE,
+        terminateSimulation: FALSE,
+        nominalsOfContinuousStatesChanged: FALSE,
+        valuesOfContinuousStatesChanged: FALSE,
+        nextEventTimeDefined: FALSE,
         nextEventTime: 0.0,
     };
     // SAFETY: the host's contract; `info` is ours.
-    let status = unsafe { crate::fmi2::api::new_discrete_states(instance, &mut info) };
+    let status = unsafe { crate::engine::work::new_discrete_states(instance, &mut info) };
     if status == fmi3OK {
         // SAFETY: each pointer checked non-NULL above; the host's contract.
         unsafe {
-            discreteStatesNeedUpdate.write(info.newDiscreteStatesNeeded != fmi2False);
-            terminateSimulation.write(info.terminateSimulation != fmi2False);
-            nominalsOfContinuousStatesChanged.write(info.nominalsOfContinuousStatesChanged != fmi2False);
-            valuesOfContinuousStatesChanged.write(info.valuesOfContinuousStatesChanged != fmi2False);
-            nextEventTimeDefined.write(info.nextEventTimeDefined != fmi2False);
+            discreteStatesNeedUpdate.write(info.newDiscreteStatesNeeded != FALSE);
+            terminateSimulation.write(info.terminateSimulation != FALSE);
+            nominalsOfContinuousStatesChanged.write(info.nominalsOfContinuousStatesChanged != FALSE);
+            valuesOfContinuousStatesChanged.write(info.valuesOfContinuousStatesChanged != FALSE);
+            nextEventTimeDefined.write(info.nextEventTimeDefined != FALSE);
             nextEventTime.write(info.nextEventTime);
         }
     }
@@ -720,14 +724,13 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     enterEventMode: *mut fmi3Boolean,
     terminateSimulation: *mut fmi3Boolean,
 ) -> fmi3Status {
-    let (mut enter, mut terminate) = (fmi2False, fmi2False);
+    let (mut enter, mut terminate) = (FALSE, FALSE);
     // NULL outputs stay NULL, for fmi2CompletedIntegratorStep to refuse.
-    let enter_ptr = if enterEventMode.is_null() { ptr::null_mut() } else { &mut enter as *mut fmi2Boolean };
-    let terminate_ptr =
-        if terminateSimulation.is_null() { ptr::null_mut() } else { &mut terminate as *mut fmi2Boolean };
+    let enter_ptr = if enterEventMode.is_null() { ptr::null_mut() } else { &mut enter as *mut c_int };
+    let terminate_ptr = if terminateSimulation.is_null() { ptr::null_mut() } else { &mut terminate as *mut c_int };
     // SAFETY: the host's contract; the output pointers are ours or NULL.
     let status = unsafe {
-        crate::fmi2::api::completed_integrator_step(
+        crate::engine::work::completed_integrator_step(
             instance,
             boolean(noSetFMUStatePriorToCurrentPoint),
             enter_ptr,
@@ -737,8 +740,8 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     if status == fmi3OK {
         // SAFETY: non-NULL (else the call was refused); the host's contract.
         unsafe {
-            enterEventMode.write(enter != fmi2False);
-            terminateSimulation.write(terminate != fmi2False);
+            enterEventMode.write(enter != FALSE);
+            terminateSimulation.write(terminate != FALSE);
         }
     }
     status
@@ -747,7 +750,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::set_time(instance, time) }
+    unsafe { crate::engine::work::set_time(instance, time) }
 }
 
 #[unsafe(no_mangle)]
@@ -757,7 +760,7 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::set_continuous_states(instance, continuousStates, nContinuousStates) }
+    unsafe { crate::engine::work::set_continuous_states(instance, continuousStates, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -767,7 +770,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_derivatives(instance, derivatives, nContinuousStates) }
+    unsafe { crate::engine::work::get_derivatives(instance, derivatives, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -777,7 +780,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
     nEventIndicators: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_event_indicators(instance, eventIndicators, nEventIndicators) }
+    unsafe { crate::engine::work::get_event_indicators(instance, eventIndicators, nEventIndicators) }
 }
 
 #[unsafe(no_mangle)]
@@ -787,7 +790,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_continuous_states(instance, continuousStates, nContinuousStates) }
+    unsafe { crate::engine::work::get_continuous_states(instance, continuousStates, nContinuousStates) }
 }
 
 #[unsafe(no_mangle)]
@@ -797,7 +800,7 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_nominals_of_continuous_states(instance, nominals, nContinuousStates) }
+    unsafe { crate::engine::work::get_nominals_of_continuous_states(instance, nominals, nContinuousStates) }
 }
 
 /// The answer of the two counts, which FMI 3.0 allows in every state but

@@ -172,7 +172,7 @@ unsafe fn refused_values(
     // SAFETY: the caller's contract.
     let Some(me) = (unsafe { instance_of(instance) }) else { return fmi3Error };
     // SAFETY: the caller's contract.
-    match unsafe { crate::fmi2::api::array(vr, nvr) } {
+    match unsafe { crate::engine::boundary::array(vr, nvr) } {
         // SAFETY: the caller's contract.
         None => unsafe { refuse(instance, name, "argument valueReferences is NULL") },
         Some([]) => fmi3OK,

@@ -4,67 +4,11 @@
 //! asks the state machine, and runs under `catch_unwind` (`call_with`).
 
 use super::*;
-use crate::engine::instance::DiscreteStatesUpdate;
-
-/// A host's array of `n` reals for a function that reads or writes the
-/// state vector: `n` must be the model's nx, and the pointer non-NULL if
-/// `n > 0`; otherwise the call is refused, logged.
-///
-/// # Safety
-/// A non-NULL `data` must point to `n` writable elements.
-unsafe fn state_array<'a>(
-    instance: &Instance,
-    function: Function,
-    data: *mut fmi2Real,
-    n: usize,
-    name: &str,
-) -> Result<&'a mut [fmi2Real], fmi2Status> {
-    instance.check_state_count(function, n)?;
-    // SAFETY: the caller's contract.
-    unsafe { array_mut(data, n) }.ok_or_else(|| null_argument(instance, function, name))
-}
-
-/// The body of the four getters of state-sized arrays.
-///
-/// # Safety
-/// A non-NULL `data` must point to `n` writable elements.
-unsafe fn get_state_sized(
-    c: fmi2Component,
-    function: Function,
-    data: *mut fmi2Real,
-    n: usize,
-    name: &'static str,
-    get: impl FnOnce(&mut Instance, &mut [f64]) -> fmi2Status,
-) -> fmi2Status {
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    let arguments = |status| {
-        // SAFETY: after fmi2OK, `data` holds `n` values written by the call.
-        let shown = if status == fmi2OK { unsafe { listed(data, n, format_number) } } else { "-".into() };
-        format!("{name} -> {shown}, n = {n}")
-    };
-    call_with(c, function, arguments, |instance| {
-        // SAFETY: the caller's contract on `data`.
-        match unsafe { state_array(instance, function, data, n, name) } {
-            Ok(out) => get(instance, out),
-            Err(status) => status,
-        }
-    })
-}
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { enter_event_mode(c) }
-}
-
-/// The work of `fmi2EnterEventMode`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2EnterEventMode` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn enter_event_mode(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::EnterEventMode, Instance::enter_event_mode)
 }
 
 #[unsafe(no_mangle)]
@@ -73,60 +17,10 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut
     unsafe { new_discrete_states(c, eventInfo) }
 }
 
-/// The work of `fmi2NewDiscreteStates`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2NewDiscreteStates` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn new_discrete_states(c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status {
-    let function = Function::NewDiscreteStates;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    let arguments = |status| {
-        if status != fmi2OK {
-            return String::new();
-        }
-        // SAFETY: after fmi2OK, `eventInfo` is non-NULL and was written.
-        let info = unsafe { *eventInfo };
-        format!(
-            "eventInfo -> newDiscreteStatesNeeded = {}, nextEventTimeDefined = {}, nextEventTime = {}",
-            info.newDiscreteStatesNeeded,
-            info.nextEventTimeDefined,
-            format_number(info.nextEventTime)
-        )
-    };
-    call_with(c, function, arguments, |instance| {
-        if eventInfo.is_null() {
-            return null_argument(instance, function, "eventInfo");
-        }
-        let DiscreteStatesUpdate { next_event_time } = instance.new_discrete_states();
-        let info = fmi2EventInfo {
-            newDiscreteStatesNeeded: fmi2False,
-            terminateSimulation: fmi2False,
-            nominalsOfContinuousStatesChanged: fmi2False,
-            valuesOfContinuousStatesChanged: fmi2False,
-            nextEventTimeDefined: if next_event_time.is_some() { fmi2True } else { fmi2False },
-            nextEventTime: next_event_time.unwrap_or(0.0),
-        };
-        // SAFETY: non-NULL, and the standard makes it a writable fmi2EventInfo.
-        unsafe { eventInfo.write(info) };
-        fmi2OK
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { enter_continuous_time_mode(c) }
-}
-
-/// The work of `fmi2EnterContinuousTimeMode`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2EnterContinuousTimeMode` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn enter_continuous_time_mode(c: fmi2Component) -> fmi2Status {
-    boundary!(c, Function::EnterContinuousTimeMode, Instance::enter_continuous_time_mode)
 }
 
 /// The models have no step events and never ask to end the simulation.
@@ -141,50 +35,10 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     unsafe { completed_integrator_step(c, noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation) }
 }
 
-/// The work of `fmi2CompletedIntegratorStep`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2CompletedIntegratorStep` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn completed_integrator_step(
-    c: fmi2Component,
-    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-    enterEventMode: *mut fmi2Boolean,
-    terminateSimulation: *mut fmi2Boolean,
-) -> fmi2Status {
-    let function = Function::CompletedIntegratorStep;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    let arguments = |_| format!("noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}");
-    call_with(c, function, arguments, |instance| {
-        if enterEventMode.is_null() {
-            return null_argument(instance, function, "enterEventMode");
-        }
-        if terminateSimulation.is_null() {
-            return null_argument(instance, function, "terminateSimulation");
-        }
-        // SAFETY: both non-NULL, and the standard makes them writable.
-        unsafe {
-            enterEventMode.write(fmi2False);
-            terminateSimulation.write(fmi2False);
-        }
-        fmi2OK
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { set_time(c, time) }
-}
-
-/// The work of `fmi2SetTime`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2SetTime` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn set_time(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    boundary!(c, Function::SetTime, |_| format!("time = {}", format_number(time)), |instance| instance.set_time(time))
 }
 
 #[unsafe(no_mangle)]
@@ -193,65 +47,16 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
     unsafe { set_continuous_states(c, x, nx) }
 }
 
-/// The work of `fmi2SetContinuousStates`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2SetContinuousStates` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn set_continuous_states(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
-    let function = Function::SetContinuousStates;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    // SAFETY: the standard makes `x` NULL or nx elements long.
-    let arguments = |_| format!("x = {}, nx = {nx}", unsafe { listed(x, nx, format_number) });
-    call_with(c, function, arguments, |instance| {
-        if let Err(status) = instance.check_state_count(function, nx) {
-            return status;
-        }
-        // SAFETY: the standard makes `x` NULL or nx elements long.
-        let Some(x) = (unsafe { array(x, nx) }) else {
-            return null_argument(instance, function, "x");
-        };
-        instance.set_continuous_states(x)
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { get_continuous_states(c, x, nx) }
 }
 
-/// The work of `fmi2GetContinuousStates`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2GetContinuousStates` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn get_continuous_states(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
-    let function = Function::GetContinuousStates;
-    // SAFETY: the standard makes `x` NULL or nx writable elements.
-    unsafe { get_state_sized(c, function, x, nx, "x", |instance, out| instance.get_continuous_states(function, out)) }
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { get_derivatives(c, derivatives, nx) }
-}
-
-/// The work of `fmi2GetDerivatives`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2GetDerivatives` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn get_derivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
-    let function = Function::GetDerivatives;
-    // SAFETY: the standard makes `derivatives` NULL or nx writable elements.
-    unsafe {
-        get_state_sized(c, function, derivatives, nx, "derivatives", |instance, out| {
-            instance.get_derivatives(function, out)
-        })
-    }
 }
 
 #[unsafe(no_mangle)]
@@ -264,25 +69,6 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     unsafe { get_nominals_of_continuous_states(c, x_nominal, nx) }
 }
 
-/// The work of `fmi2GetNominalsOfContinuousStates`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2GetNominalsOfContinuousStates` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn get_nominals_of_continuous_states(
-    c: fmi2Component,
-    x_nominal: *mut fmi2Real,
-    nx: usize,
-) -> fmi2Status {
-    let function = Function::GetNominalsOfContinuousStates;
-    // SAFETY: the standard makes `x_nominal` NULL or nx writable elements.
-    unsafe {
-        get_state_sized(c, function, x_nominal, nx, "x_nominal", |instance, out| {
-            instance.get_nominals_of_continuous_states(function, out)
-        })
-    }
-}
-
 /// The models declare no event indicators, so only ni = 0 is accepted
 /// (with any pointer, since nothing is written).
 #[unsafe(no_mangle)]
@@ -293,25 +79,4 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 ) -> fmi2Status {
     // SAFETY: the host's contract, passed on.
     unsafe { get_event_indicators(c, eventIndicators, ni) }
-}
-
-/// The work of `fmi2GetEventIndicators`, which FMI 3.0's function of the same meaning runs too.
-///
-/// # Safety
-/// The host's contract for `fmi2GetEventIndicators` (FMI 2.0).
-#[inline(always)]
-pub(crate) unsafe fn get_event_indicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
-    let function = Function::GetEventIndicators;
-    let _ = eventIndicators;
-    // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
-    let c = unsafe { Component::new(c) };
-    call_with(
-        c,
-        function,
-        |_| format!("ni = {ni}"),
-        |instance| match instance.check_event_indicator_count(function, ni) {
-            Ok(()) => fmi2OK,
-            Err(status) => status,
-        },
-    )
 }
