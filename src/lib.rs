@@ -1,12 +1,13 @@
 //! flexjoint-fmu: a flexible-joint manipulator, its controllers and a
-//! reference trajectory, exported as FMI 2.0 co-simulation FMUs.
+//! reference trajectory, exported as FMUs of FMI 2.0 and FMI 3.0
+//! (co-simulation and Model Exchange).
 //!
 //! Layers, from the science to the interface:
 //! - [`physics`]: the plant's equations of motion and the integrator;
 //! - [`control`]: the control laws and the reference trajectories;
-//! - [`fmi_exporter`] (crates/fmi-exporter): a general FMI 2.0
-//!   co-simulation exporter that knows nothing of flexible joints
-//!   (variables, XML, state machine, C API);
+//! - [`fmi_exporter`] (crates/fmi-exporter): a general FMI 2.0 and 3.0
+//!   exporter (co-simulation and Model Exchange) that knows nothing of
+//!   flexible joints (variables, XML, state machine, C API);
 //! - [`models`]: one adapter per FMU that declares its variables and binds
 //!   them to the physics or control code, and the closed-loop system.
 //!

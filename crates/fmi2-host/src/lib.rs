@@ -1,4 +1,5 @@
-//! A small FMI 2.0 co-simulation host for this workspace's own checks: the
+//! A small FMI host (FMI 2.0 co-simulation and Model Exchange, and FMI 3.0
+//! in `fmi3`) for this workspace's own checks: the
 //! Rust integration tests, the benchmarks and the memory-check example.
 //! Dev-only: nothing here is shipped.
 //!
@@ -323,7 +324,7 @@ impl Fmi {
     /// does.
     ///
     /// # Safety
-    /// `library` must be an FMI 2.0 co-simulation binary and must stay
+    /// `library` must be an FMI 2.0 binary and must stay
     /// loaded as long as the table is used.
     pub unsafe fn loaded(library: &libloading::Library) -> Result<Self, libloading::Error> {
         // SAFETY: the caller promises an FMI 2.0 binary, whose symbols of

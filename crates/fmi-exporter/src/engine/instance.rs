@@ -599,7 +599,7 @@ impl Instance {
     /// runs this outside its unwinding guard: it calls no model code, and
     /// nothing in it can panic.
     #[inline(always)]
-    pub fn read_ready<T: HostValue>(&self, function: Function, vrs: &[ValueReference], out: &mut [T::C]) -> bool {
+    pub fn read_fast_path<T: HostValue>(&self, function: Function, vrs: &[ValueReference], out: &mut [T::C]) -> bool {
         let ready = self.allows(function) && !self.tracing() && !self.outputs_stale && self.non_finite.is_none();
         match self.access.readable(vrs, T::KIND) {
             Some(flags) if ready && flags & access::DERIVATIVE == 0 => {
@@ -882,7 +882,12 @@ impl Instance {
     /// no model code (the model hears of the inputs at its next call, see
     /// `ModelSlot`), and nothing in it can panic.
     #[inline(always)]
-    pub fn write_ready<T: HostValue>(&mut self, function: Function, vrs: &[ValueReference], incoming: &[T::C]) -> bool {
+    pub fn write_fast_path<T: HostValue>(
+        &mut self,
+        function: Function,
+        vrs: &[ValueReference],
+        incoming: &[T::C],
+    ) -> bool {
         if !self.allows(function) || self.tracing() {
             return false;
         }

@@ -343,7 +343,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     // among the references is no variable of the store and fails them).
     if nValueReferences == nValues
         // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { work::real_read_ready(instance, valueReferences, nValueReferences, values) }
+        && unsafe { work::real_read_fast_path(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
     }
@@ -375,7 +375,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         }
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { work::real_read_in_full(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::real_read_full_path(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -392,7 +392,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     // changing nothing).
     if nValueReferences == nValues
         // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { work::real_write_ready(instance, valueReferences, nValueReferences, values) }
+        && unsafe { work::real_write_fast_path(instance, valueReferences, nValueReferences, values) }
     {
         return fmi3OK;
     }
@@ -409,7 +409,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
         return unsafe { refuse(instance, NAME, reason) };
     }
     // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { work::real_write_in_full(instance, valueReferences, nValueReferences, values) }
+    unsafe { work::real_write_full_path(instance, valueReferences, nValueReferences, values) }
 }
 
 #[unsafe(no_mangle)]
@@ -444,7 +444,7 @@ pub unsafe extern "C" fn fmi3SetInt32(
     unsafe { work::set_integer(instance, valueReferences, nValueReferences, values) }
 }
 
-/// fmi3Boolean is a one-byte C bool, c_int an int: the values go
+/// fmi3Boolean is a one-byte C bool, fmi2Boolean an int: the values go
 /// through a copy.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetBoolean(

@@ -1,6 +1,6 @@
 //! The work of the getters and setters: the common case of each at the
-//! cost of its checks alone (`*_ready`), anything else through the full path
-//! (`*_in_full`), which decides and says why.
+//! cost of its checks alone (`*_fast_path`), anything else through the full path
+//! (`*_full_path`), which decides and says why.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::prelude::*;
@@ -8,9 +8,9 @@ use super::prelude::*;
 // ---------------------------------------------------------------------------
 // Getting and setting values
 
-/// Shared body of the getters: the common case ([`Instance::read_ready`])
+/// Shared body of the getters: the common case ([`Instance::read_fast_path`])
 /// at the cost of its checks alone, anything else (a refusal, outputs to
-/// compute, tracing) through [`get_in_full`].
+/// compute, tracing) through [`get_full_path`].
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
@@ -23,20 +23,20 @@ pub(crate) unsafe fn get<T: HostValue>(
     value: *mut T::C,
 ) -> Status {
     // SAFETY: the caller's contract, passed on.
-    if unsafe { get_ready::<T>(c, function, vr, nvr, value) } {
+    if unsafe { get_fast_path::<T>(c, function, vr, nvr, value) } {
         return Status::OK;
     }
     // SAFETY: the caller's contract, passed on.
-    unsafe { get_in_full::<T>(c, function, vr, nvr, value) }
+    unsafe { get_full_path::<T>(c, function, vr, nvr, value) }
 }
 
-/// The getters' common case ([`Instance::read_ready`]): true if it read
+/// The getters' common case ([`Instance::read_fast_path`]): true if it read
 /// the values, false if it did nothing and the full path must decide.
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 #[inline(always)]
-pub(crate) unsafe fn get_ready<T: HostValue>(
+pub(crate) unsafe fn get_fast_path<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const ValueReference,
@@ -49,7 +49,7 @@ pub(crate) unsafe fn get_ready<T: HostValue>(
     }
     // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
     let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
-    instance.read_ready::<T>(function, vrs, out)
+    instance.read_fast_path::<T>(function, vrs, out)
 }
 
 /// `fmi2GetReal`'s common case, for `fmi3GetFloat64` to try first: true if
@@ -58,9 +58,14 @@ pub(crate) unsafe fn get_ready<T: HostValue>(
 /// # Safety
 /// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
 #[inline(always)]
-pub(crate) unsafe fn real_read_ready(c: *mut c_void, vr: *const ValueReference, nvr: usize, value: *mut f64) -> bool {
+pub(crate) unsafe fn real_read_fast_path(
+    c: *mut c_void,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> bool {
     // SAFETY: the caller's contract.
-    unsafe { get_ready::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
+    unsafe { get_fast_path::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
 }
 
 /// `fmi2GetReal` past its common case, for `fmi3GetFloat64`, which has
@@ -68,14 +73,14 @@ pub(crate) unsafe fn real_read_ready(c: *mut c_void, vr: *const ValueReference, 
 ///
 /// # Safety
 /// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
-pub(crate) unsafe fn real_read_in_full(
+pub(crate) unsafe fn real_read_full_path(
     c: *mut c_void,
     vr: *const ValueReference,
     nvr: usize,
     value: *mut f64,
 ) -> Status {
     // SAFETY: the caller's contract.
-    unsafe { get_in_full::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
+    unsafe { get_full_path::<RealValue>(Component::new(c), Function::GetReal, vr, nvr, value) }
 }
 
 /// The getters in full: checks both arrays, then reads.
@@ -83,7 +88,7 @@ pub(crate) unsafe fn real_read_in_full(
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 #[inline(never)]
-pub(crate) unsafe fn get_in_full<T: HostValue>(
+pub(crate) unsafe fn get_full_path<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const ValueReference,
@@ -110,9 +115,9 @@ pub(crate) unsafe fn get_in_full<T: HostValue>(
     })
 }
 
-/// Shared body of the setters: the common case ([`Instance::write_ready`])
+/// Shared body of the setters: the common case ([`Instance::write_fast_path`])
 /// at the cost of its checks alone, anything else (a refusal, a parameter,
-/// tracing) through [`set_in_full`].
+/// tracing) through [`set_full_path`].
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
@@ -125,20 +130,20 @@ pub(crate) unsafe fn set<T: HostValue>(
     value: *const T::C,
 ) -> Status {
     // SAFETY: the caller's contract, passed on.
-    if unsafe { set_ready::<T>(c, function, vr, nvr, value) } {
+    if unsafe { set_fast_path::<T>(c, function, vr, nvr, value) } {
         return Status::OK;
     }
     // SAFETY: the caller's contract, passed on.
-    unsafe { set_in_full::<T>(c, function, vr, nvr, value) }
+    unsafe { set_full_path::<T>(c, function, vr, nvr, value) }
 }
 
-/// The setters' common case ([`Instance::write_ready`]): true if it stored
+/// The setters' common case ([`Instance::write_fast_path`]): true if it stored
 /// the values, false if it changed nothing and the full path must decide.
 ///
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 #[inline(always)]
-pub(crate) unsafe fn set_ready<T: HostValue>(
+pub(crate) unsafe fn set_fast_path<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const ValueReference,
@@ -151,7 +156,7 @@ pub(crate) unsafe fn set_ready<T: HostValue>(
     }
     // SAFETY: non-NULL, and the caller's contract on `vr` and `value`.
     let (vrs, values) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
-    instance.write_ready::<T>(function, vrs, values)
+    instance.write_fast_path::<T>(function, vrs, values)
 }
 
 /// `fmi2SetReal`'s common case, for `fmi3SetFloat64` to try first: true if
@@ -160,14 +165,14 @@ pub(crate) unsafe fn set_ready<T: HostValue>(
 /// # Safety
 /// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
 #[inline(always)]
-pub(crate) unsafe fn real_write_ready(
+pub(crate) unsafe fn real_write_fast_path(
     c: *mut c_void,
     vr: *const ValueReference,
     nvr: usize,
     value: *const f64,
 ) -> bool {
     // SAFETY: the caller's contract.
-    unsafe { set_ready::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
+    unsafe { set_fast_path::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
 }
 
 /// `fmi2SetReal` past its common case, for `fmi3SetFloat64`, which has
@@ -176,14 +181,14 @@ pub(crate) unsafe fn real_write_ready(
 ///
 /// # Safety
 /// `c` as for [`Component::new`]; `vr` and `value` NULL or `nvr` long.
-pub(crate) unsafe fn real_write_in_full(
+pub(crate) unsafe fn real_write_full_path(
     c: *mut c_void,
     vr: *const ValueReference,
     nvr: usize,
     value: *const f64,
 ) -> Status {
     // SAFETY: the caller's contract.
-    unsafe { set_in_full::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
+    unsafe { set_full_path::<RealValue>(Component::new(c), Function::SetReal, vr, nvr, value) }
 }
 
 /// The setters in full: checks both arrays, then writes.
@@ -191,7 +196,7 @@ pub(crate) unsafe fn real_write_in_full(
 /// # Safety
 /// `vr` and `value` must each be NULL or hold `nvr` elements (FMI 2.0).
 #[inline(never)]
-pub(crate) unsafe fn set_in_full<T: HostValue>(
+pub(crate) unsafe fn set_full_path<T: HostValue>(
     c: Component,
     function: Function,
     vr: *const ValueReference,

@@ -1,6 +1,6 @@
-//! The exported FMI 2.0 getters and setters: the common case of each at the
-//! cost of its checks alone (`*_ready`), anything else through the full path
-//! (`*_in_full`), which decides and says why.
+//! The exported FMI 2.0 getters and setters, over their work in
+//! `crate::engine::work` (the fast path of each, at the cost of its checks
+//! alone, then the full path, which decides and says why).
 use super::*;
 
 #[unsafe(no_mangle)]
