@@ -1,6 +1,6 @@
 """The plant FMU under misuse: wrong call orders, bad arguments, bad values.
 
-The policy under test (crates/fmi-exporter/src/fmi2/instance.rs): a call refused with fmi2Error
+The policy under test (crates/fmi-exporter/src/engine/instance.rs): a call refused with fmi2Error
 because of the call order or a bad argument has no effect at all and logs
 why (naming the function, and the state or the variable); the instance stays
 usable. A step whose integration fails returns fmi2Discard, keeps the state

@@ -267,7 +267,7 @@ CHECKSUM_LEN = 4
 
 def reseal(body: bytes) -> bytes:
     """`body` (everything but the checksum) with its CRC-32 (zlib's, IEEE)
-    appended, as crates/fmi-exporter/src/snapshot.rs documents the format."""
+    appended, as crates/fmi-exporter/src/engine/snapshot.rs documents the format."""
     return body + struct.pack("<I", zlib.crc32(body))
 
 

@@ -44,7 +44,7 @@ pub const MODELS: [&str; 5] =
 pub const HUGE_TORQUE: f64 = 1.7e308;
 
 /// Where a serialized FMU state's instance-state byte and its first value
-/// are, as crates/fmi-exporter/src/snapshot.rs documents the format: magic
+/// are, as crates/fmi-exporter/src/engine/snapshot.rs documents the format: magic
 /// 8, version 2, then (postcard) model name and GUID, each a varint length
 /// and the text, the state byte, time and last good time (f64 each), the
 /// outputs flag, and the values' varint count.
