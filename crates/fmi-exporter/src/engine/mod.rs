@@ -5,7 +5,7 @@
 //! FMU states, Model Exchange), its state machine as data ([`state`]), the
 //! names and table of each standard as data ([`standard`]), FMU state
 //! snapshots ([`snapshot`]), the models of the binary ([`registry`]), and
-//! the work of every exported function ([`work`]), which each standard's
+//! the work of every exported function ([`calls`]), which each standard's
 //! C exports run.
 //!
 //! Rules (checked by `tests/engine_rules.rs` of this crate): nothing here
@@ -15,6 +15,7 @@
 
 pub mod access;
 pub mod boundary;
+pub mod calls;
 pub mod computed;
 pub mod instance;
 pub mod registry;
@@ -22,6 +23,5 @@ pub mod snapshot;
 pub mod standard;
 pub mod state;
 pub mod status;
-pub mod work;
 
 pub use status::Status;

@@ -22,9 +22,9 @@ use crate::boundary;
 use crate::engine::boundary::{
     Component, Instantiation, TokenCache, call_with, instantiate, null_argument, registered_token,
 };
+pub(crate) use crate::engine::calls::*;
 use crate::engine::instance::{Instance, LogCallback, Logger};
 use crate::engine::state::Function;
-pub(crate) use crate::engine::work::*;
 use std::ffi::{CStr, c_char};
 use std::ptr;
 

@@ -77,5 +77,5 @@ pub struct fmi2CallbackFunctions {
 }
 
 /// What `fmi2NewDiscreteStates` reports (Model Exchange): the engine's
-/// [`EventInfo`](crate::engine::work::EventInfo), laid out as the standard's struct.
-pub type fmi2EventInfo = crate::engine::work::EventInfo;
+/// [`EventInfo`](crate::engine::calls::EventInfo), laid out as the standard's struct.
+pub type fmi2EventInfo = crate::engine::calls::EventInfo;

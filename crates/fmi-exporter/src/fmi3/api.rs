@@ -39,9 +39,9 @@ use super::standard::FMI3;
 use super::types::*;
 use super::xml;
 use crate::engine::boundary::{Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token};
+use crate::engine::calls;
+use crate::engine::calls::EventInfo;
 use crate::engine::instance::{Instance, LogCallback, Logger};
-use crate::engine::work;
-use crate::engine::work::EventInfo;
 use crate::logging::LogCategory;
 use std::ffi::{CStr, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -51,7 +51,13 @@ use std::ptr;
 const FALSE: c_int = 0;
 const TRUE: c_int = 1;
 
+mod fmu_state;
+mod model_exchange;
+mod values;
 pub use super::unsupported::*;
+pub use fmu_state::*;
+pub use model_exchange::*;
+pub use values::*;
 
 fn registered_instantiation_token(index: usize) -> &'static str {
     static TOKENS: TokenCache = std::sync::OnceLock::new();
@@ -236,7 +242,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     // SAFETY: the host's contract.
-    unsafe { work::free_instance(instance) }
+    unsafe { calls::free_instance(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -247,7 +253,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     // SAFETY: the host's contract; the arrays are the same C types.
-    unsafe { work::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
+    unsafe { calls::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
 }
 
 fn boolean(value: bool) -> c_int {
@@ -270,7 +276,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     // the second is only reached if the first accepted the times.
     // SAFETY: the host's contract.
     let status = unsafe {
-        work::setup_experiment(
+        calls::setup_experiment(
             instance,
             boolean(toleranceDefined),
             tolerance,
@@ -283,298 +289,25 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
         return status;
     }
     // SAFETY: the host's contract.
-    unsafe { work::enter_initialization_mode(instance) }
+    unsafe { calls::enter_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { work::exit_initialization_mode(instance) }
+    unsafe { calls::exit_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { work::terminate(instance) }
+    unsafe { calls::terminate(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { work::reset(instance) }
-}
-
-// ---------------------------------------------------------------------------
-// Getting and setting values
-
-/// Whether `nValues` matches `nvr` (every variable is a scalar), refusing
-/// the call if not.
-///
-/// # Safety
-/// As [`instance_of`].
-unsafe fn scalars(instance: fmi3Instance, function: &str, nvr: usize, nValues: usize) -> bool {
-    nvr == nValues || {
-        let reason = format!("nValues = {nValues} differs from nValueReferences = {nvr}: every variable is a scalar");
-        // SAFETY: the caller's contract.
-        unsafe { refuse(instance, function, &reason) };
-        false
-    }
-}
-
-/// The value references of `vr` as a slice, if it is one.
-///
-/// # Safety
-/// `vr` must be NULL or hold `nvr` elements.
-unsafe fn references<'a>(vr: *const fmi3ValueReference, nvr: usize) -> Option<&'a [fmi3ValueReference]> {
-    // SAFETY: the caller's contract.
-    unsafe { array(vr, nvr) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3GetFloat64";
-    // The common case first, as fmi2GetReal's: all checks passed (a `time`
-    // among the references is no variable of the store and fails them).
-    if nValueReferences == nValues
-        // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { work::real_read_fast_path(instance, valueReferences, nValueReferences, values) }
-    {
-        return fmi3OK;
-    }
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract on the instance and on both arrays.
-    let (me, vrs, out) =
-        unsafe { (instance_of(instance), references(valueReferences, nValueReferences), array_mut(values, nValues)) };
-    // The independent variable `time`, which the value store does not hold:
-    // the others are read by fmi2GetReal (checked before anything is
-    // written), then time is filled in.
-    if let (Some(me), Some(vrs), Some(out)) = (me, vrs, out) {
-        let time = xml::time_value_reference(me.spec);
-        if vrs.contains(&time) {
-            let now = me.time();
-            let others: Vec<fmi3ValueReference> = vrs.iter().copied().filter(|&v| v != time).collect();
-            let mut read = vec![0.0; others.len()];
-            // SAFETY: both arrays are ours and `others.len()` long.
-            let status = unsafe { work::get_real(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
-            if status == fmi3OK {
-                let mut read = read.into_iter();
-                for (slot, &v) in out.iter_mut().zip(vrs) {
-                    *slot = if v == time { now } else { read.next().unwrap_or(now) };
-                }
-            }
-            return status;
-        }
-    }
-    // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { work::real_read_full_path(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3SetFloat64";
-    // The common case first, as fmi2SetReal's: all checks passed (a `time`
-    // among the references is no variable of the store and fails them,
-    // changing nothing).
-    if nValueReferences == nValues
-        // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { work::real_write_fast_path(instance, valueReferences, nValueReferences, values) }
-    {
-        return fmi3OK;
-    }
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract on the instance and on `valueReferences`.
-    if let (Some(me), Some(vrs)) = unsafe { (instance_of(instance), references(valueReferences, nValueReferences)) }
-        && vrs.contains(&xml::time_value_reference(me.spec))
-    {
-        let reason = "time is the independent variable: the host sets it through fmi3DoStep or fmi3SetTime";
-        // SAFETY: the host's contract.
-        return unsafe { refuse(instance, NAME, reason) };
-    }
-    // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { work::real_write_full_path(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3GetInt32", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { work::get_integer(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3SetInt32", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { work::set_integer(instance, valueReferences, nValueReferences, values) }
-}
-
-/// fmi3Boolean is a one-byte C bool, fmi2Boolean an int: the values go
-/// through a copy.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3GetBoolean", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    let mut read = vec![FALSE; nValues];
-    // A NULL `values` stays NULL, for fmi2GetBoolean to refuse.
-    let target = if values.is_null() && nValues > 0 { ptr::null_mut() } else { read.as_mut_ptr() };
-    // SAFETY: the host's contract on `valueReferences`; `target` is ours.
-    let status = unsafe { work::get_boolean(instance, valueReferences, nValueReferences, target) };
-    if status == fmi3OK
-        // SAFETY: the host's contract on `values`.
-        && let Some(out) = unsafe { array_mut(values, nValues) }
-    {
-        for (slot, value) in out.iter_mut().zip(read) {
-            *slot = value != FALSE;
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3SetBoolean", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // Read as bytes: any non-zero byte is true.
-    // SAFETY: the host's contract on `values` (one byte each).
-    let copied: Option<Vec<c_int>> =
-        unsafe { array(values as *const u8, nValues) }.map(|bytes| bytes.iter().map(|&b| boolean(b != 0)).collect());
-    let source = copied.as_ref().map_or(ptr::null(), |v| v.as_ptr());
-    // SAFETY: the host's contract on `valueReferences`; `source` is ours or NULL.
-    unsafe { work::set_boolean(instance, valueReferences, nValueReferences, source) }
-}
-
-// Functions of features these FMUs do not provide, each refused with its
-// reason whatever the arguments (written out for cbindgen, as above).
-
-// ---------------------------------------------------------------------------
-// FMU state: FMI 2.0's functions with FMI 3.0's names (same snapshot format
-// and checks; an FMI 2.0 snapshot names the GUID, an FMI 3.0 one the
-// instantiation token, so neither restores into the other).
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::get_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::set_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::free_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    size: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::serialized_fmu_state_size(instance, FMUState, size) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializeFMUState(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    serializedState: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract; bytes either way.
-    unsafe { work::serialize_fmu_state(instance, FMUState, serializedState as *mut c_char, size) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(
-    instance: fmi3Instance,
-    serializedState: *const fmi3Byte,
-    size: usize,
-    FMUState: *mut fmi3FMUState,
-) -> fmi3Status {
-    // SAFETY: the host's contract; bytes either way.
-    unsafe { work::deserialize_fmu_state(instance, serializedState as *const c_char, size, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-    instance: fmi3Instance,
-    unknowns: *const fmi3ValueReference,
-    nUnknowns: usize,
-    knowns: *const fmi3ValueReference,
-    nKnowns: usize,
-    seed: *const fmi3Float64,
-    nSeed: usize,
-    sensitivity: *mut fmi3Float64,
-    nSensitivity: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3GetDirectionalDerivative";
-    if nSeed != nKnowns || nSensitivity != nUnknowns {
-        let reason = format!(
-            "nSeed = {nSeed} and nSensitivity = {nSensitivity} must equal nKnowns = {nKnowns} and nUnknowns = {nUnknowns}: every variable is a scalar"
-        );
-        // SAFETY: the host's contract.
-        return unsafe { refuse(instance, NAME, &reason) };
-    }
-    // SAFETY: the host's contract.
-    unsafe { work::get_directional_derivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
+    unsafe { calls::reset(instance) }
 }
 
 // ---------------------------------------------------------------------------
@@ -628,7 +361,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     }
     // SAFETY: the host's contract.
     let status = unsafe {
-        work::do_step(
+        calls::do_step(
             instance,
             currentCommunicationPoint,
             communicationStepSize,
@@ -653,193 +386,4 @@ pub unsafe extern "C" fn fmi3DoStep(
         }
     }
     status
-}
-
-// ---------------------------------------------------------------------------
-// Model Exchange
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::enter_event_mode(instance) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { work::enter_continuous_time_mode(instance) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-    instance: fmi3Instance,
-    discreteStatesNeedUpdate: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-    nextEventTimeDefined: *mut fmi3Boolean,
-    nextEventTime: *mut fmi3Float64,
-) -> fmi3Status {
-    const NAME: &str = "fmi3UpdateDiscreteStates";
-    let flags = [
-        (discreteStatesNeedUpdate, "discreteStatesNeedUpdate"),
-        (terminateSimulation, "terminateSimulation"),
-        (nominalsOfContinuousStatesChanged, "nominalsOfContinuousStatesChanged"),
-        (valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged"),
-        (nextEventTimeDefined, "nextEventTimeDefined"),
-        (nextEventTime as *mut bool, "nextEventTime"),
-    ];
-    // SAFETY: the host's contract.
-    if let Err(status) = unsafe { check_outputs(instance, NAME, &flags) } {
-        return status;
-    }
-    let mut info = EventInfo {
-        newDiscreteStatesNeeded: FALSE,
-        terminateSimulation: FALSE,
-        nominalsOfContinuousStatesChanged: FALSE,
-        valuesOfContinuousStatesChanged: FALSE,
-        nextEventTimeDefined: FALSE,
-        nextEventTime: 0.0,
-    };
-    // SAFETY: the host's contract; `info` is ours.
-    let status = unsafe { crate::engine::work::new_discrete_states(instance, &mut info) };
-    if status == fmi3OK {
-        // SAFETY: each pointer checked non-NULL above; the host's contract.
-        unsafe {
-            discreteStatesNeedUpdate.write(info.newDiscreteStatesNeeded != FALSE);
-            terminateSimulation.write(info.terminateSimulation != FALSE);
-            nominalsOfContinuousStatesChanged.write(info.nominalsOfContinuousStatesChanged != FALSE);
-            valuesOfContinuousStatesChanged.write(info.valuesOfContinuousStatesChanged != FALSE);
-            nextEventTimeDefined.write(info.nextEventTimeDefined != FALSE);
-            nextEventTime.write(info.nextEventTime);
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    instance: fmi3Instance,
-    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    enterEventMode: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status {
-    let (mut enter, mut terminate) = (FALSE, FALSE);
-    // NULL outputs stay NULL, for fmi2CompletedIntegratorStep to refuse.
-    let enter_ptr = if enterEventMode.is_null() { ptr::null_mut() } else { &mut enter as *mut c_int };
-    let terminate_ptr = if terminateSimulation.is_null() { ptr::null_mut() } else { &mut terminate as *mut c_int };
-    // SAFETY: the host's contract; the output pointers are ours or NULL.
-    let status = unsafe {
-        crate::engine::work::completed_integrator_step(
-            instance,
-            boolean(noSetFMUStatePriorToCurrentPoint),
-            enter_ptr,
-            terminate_ptr,
-        )
-    };
-    if status == fmi3OK {
-        // SAFETY: non-NULL (else the call was refused); the host's contract.
-        unsafe {
-            enterEventMode.write(enter != FALSE);
-            terminateSimulation.write(terminate != FALSE);
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::set_time(instance, time) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *const fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::set_continuous_states(instance, continuousStates, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    instance: fmi3Instance,
-    derivatives: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::get_derivatives(instance, derivatives, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetEventIndicators(
-    instance: fmi3Instance,
-    eventIndicators: *mut fmi3Float64,
-    nEventIndicators: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::get_event_indicators(instance, eventIndicators, nEventIndicators) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::get_continuous_states(instance, continuousStates, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    instance: fmi3Instance,
-    nominals: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::engine::work::get_nominals_of_continuous_states(instance, nominals, nContinuousStates) }
-}
-
-/// The answer of the two counts, which FMI 3.0 allows in every state but
-/// fatal (they follow from the declaration).
-///
-/// # Safety
-/// As [`instance_of`]; `out` NULL or writable.
-unsafe fn count(
-    instance: fmi3Instance,
-    function: &str,
-    out: *mut usize,
-    count: impl Fn(&Instance) -> usize,
-) -> fmi3Status {
-    // SAFETY: the caller's contract.
-    let Some(me) = (unsafe { instance_of(instance) }) else { return fmi3Error };
-    if out.is_null() {
-        // SAFETY: the caller's contract.
-        return unsafe { refuse(instance, function, "argument is NULL") };
-    }
-    // SAFETY: non-NULL, and the caller's contract.
-    unsafe { out.write(count(me)) };
-    fmi3OK
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-    instance: fmi3Instance,
-    nContinuousStates: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { count(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, Instance::continuous_state_count) }
-}
-
-/// The events are time events: no event indicators.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-    instance: fmi3Instance,
-    nEventIndicators: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { count(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, |_| 0) }
 }

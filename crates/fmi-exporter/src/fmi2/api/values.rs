@@ -1,5 +1,5 @@
 //! The exported FMI 2.0 getters and setters, over their work in
-//! `crate::engine::work` (the fast path of each, at the cost of its checks
+//! `crate::engine::calls` (the fast path of each, at the cost of its checks
 //! alone, then the full path, which decides and says why).
 use super::*;
 
