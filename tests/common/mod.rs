@@ -10,7 +10,7 @@ pub use fmi_exporter::fmi2::api::*;
 pub use fmi_exporter::fmi2::types::*;
 use fmi_exporter::{ModelSpec, Type};
 pub use fmi2_host::{CountingAllocator, Fmi, Fmu, Log, Record, allocations_made, callbacks, live_allocations};
-pub use fmi2Status::*;
+
 use std::ffi::CString;
 
 pub mod fuzzing;
@@ -44,7 +44,7 @@ pub const MODELS: [&str; 5] =
 pub const HUGE_TORQUE: f64 = 1.7e308;
 
 /// Where a serialized FMU state's instance-state byte and its first value
-/// are, as crates/fmi-exporter/src/snapshot.rs documents the format: magic
+/// are, as crates/fmi-exporter/src/engine/snapshot.rs documents the format: magic
 /// 8, version 2, then (postcard) model name and GUID, each a varint length
 /// and the text, the state byte, time and last good time (f64 each), the
 /// outputs flag, and the values' varint count.

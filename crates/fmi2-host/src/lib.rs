@@ -1,4 +1,5 @@
-//! A small FMI 2.0 co-simulation host for this workspace's own checks: the
+//! A small FMI host (FMI 2.0 co-simulation and Model Exchange, and FMI 3.0
+//! in `fmi3`) for this workspace's own checks: the
 //! Rust integration tests, the benchmarks and the memory-check example.
 //! Dev-only: nothing here is shipped.
 //!
@@ -21,7 +22,7 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr;
 use std::sync::{Mutex, OnceLock};
 
-pub use fmi2Status::*;
+pub use fmi_exporter::fmi2::types::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Pending, fmi2Warning};
 
 pub mod fmi3;
 mod model_exchange;
@@ -323,7 +324,7 @@ impl Fmi {
     /// does.
     ///
     /// # Safety
-    /// `library` must be an FMI 2.0 co-simulation binary and must stay
+    /// `library` must be an FMI 2.0 binary and must stay
     /// loaded as long as the table is used.
     pub unsafe fn loaded(library: &libloading::Library) -> Result<Self, libloading::Error> {
         // SAFETY: the caller promises an FMI 2.0 binary, whose symbols of
@@ -359,7 +360,7 @@ impl Fmi {
 
 /// The model named `name` among those the linked FMU crate exports.
 pub fn spec(name: &str) -> &'static ModelSpec {
-    fmi_exporter::registry::models()
+    fmi_exporter::engine::registry::models()
         .iter()
         .copied()
         .find(|s| s.name == name)
@@ -371,7 +372,7 @@ pub fn spec(name: &str) -> &'static ModelSpec {
 pub fn guid(spec: &ModelSpec) -> &'static CStr {
     static GUIDS: OnceLock<Vec<(&'static str, CString)>> = OnceLock::new();
     let guids = GUIDS.get_or_init(|| {
-        fmi_exporter::registry::models().iter().map(|s| (s.name, CString::new(xml::guid(s)).unwrap())).collect()
+        fmi_exporter::engine::registry::models().iter().map(|s| (s.name, CString::new(xml::guid(s)).unwrap())).collect()
     });
     guids.iter().find(|(name, _)| *name == spec.name).map(|(_, g)| g.as_c_str()).expect("model not in the registry")
 }
@@ -487,7 +488,7 @@ impl Fmu {
 
     /// The instance's state machine state, as the exporter's test accessor
     /// reads it (only for instances of the linked exports).
-    pub fn state(&self) -> fmi_exporter::fmi2::state::InstanceState {
+    pub fn state(&self) -> fmi_exporter::engine::state::InstanceState {
         self.view().state
     }
 

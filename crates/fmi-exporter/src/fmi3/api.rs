@@ -6,7 +6,7 @@
 //! the same argument and range checks, state machine, FMU states
 //! (snapshot format and checks), directional derivatives, `catch_unwind`
 //! and call trace, with the messages in FMI 3.0's terms
-//! ([`crate::standard`]). What FMI 3.0 adds is checked here: array sizes
+//! ([`crate::fmi3::standard`]). What FMI 3.0 adds is checked here: array sizes
 //! (`nValues`, `nSeed`: these FMUs have scalars only), the output pointers
 //! of `fmi3DoStep` and `fmi3UpdateDiscreteStates`, the independent
 //! variable `time`.
@@ -35,21 +35,29 @@
 //! detected.
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
+use super::standard::FMI3;
 use super::types::*;
 use super::xml;
-use crate::fmi2::api::{
-    self as fmi2, Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token,
-};
-use crate::fmi2::instance::{Instance, LogCallback, Logger};
-use crate::fmi2::types::{fmi2Boolean, fmi2EventInfo, fmi2False, fmi2True};
+use crate::engine::boundary::{Component, Instantiation, TokenCache, array, array_mut, instantiate, registered_token};
+use crate::engine::calls;
+use crate::engine::calls::EventInfo;
+use crate::engine::instance::{Instance, LogCallback, Logger};
 use crate::logging::LogCategory;
-use std::ffi::{CStr, c_char};
+use std::ffi::{CStr, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
-pub use super::unsupported::*;
+/// The engine's booleans are C ints (non-zero is true).
+const FALSE: c_int = 0;
+const TRUE: c_int = 1;
 
-use crate::fmi2::types::fmi2Status::{fmi2Error as fmi3Error, fmi2OK as fmi3OK};
+mod fmu_state;
+mod model_exchange;
+mod values;
+pub use super::unsupported::*;
+pub use fmu_state::*;
+pub use model_exchange::*;
+pub use values::*;
 
 fn registered_instantiation_token(index: usize) -> &'static str {
     static TOKENS: TokenCache = std::sync::OnceLock::new();
@@ -122,13 +130,14 @@ unsafe fn instantiate_fmi3(
         token.as_deref().unwrap_or("")
     );
     instantiate(Instantiation {
+        standard: &FMI3,
         function,
         name,
         interface,
         token_kind: "instantiation token",
         token,
         token_of: registered_instantiation_token,
-        logger: Logger { callback: LogCallback::Fmi3(callback), environment: instanceEnvironment },
+        logger: Logger { callback: LogCallback::Plain(callback), environment: instanceEnvironment },
         logging_on: loggingOn,
         arguments,
     })
@@ -233,7 +242,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     // SAFETY: the host's contract.
-    unsafe { fmi2::free_instance(instance) }
+    unsafe { calls::free_instance(instance) }
 }
 
 #[unsafe(no_mangle)]
@@ -244,11 +253,11 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     // SAFETY: the host's contract; the arrays are the same C types.
-    unsafe { fmi2::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
+    unsafe { calls::set_debug_logging(instance, boolean(loggingOn), nCategories, categories) }
 }
 
-fn boolean(value: bool) -> fmi2Boolean {
-    if value { fmi2True } else { fmi2False }
+fn boolean(value: bool) -> c_int {
+    if value { TRUE } else { FALSE }
 }
 
 // ---------------------------------------------------------------------------
@@ -267,7 +276,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     // the second is only reached if the first accepted the times.
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::setup_experiment(
+        calls::setup_experiment(
             instance,
             boolean(toleranceDefined),
             tolerance,
@@ -280,298 +289,25 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
         return status;
     }
     // SAFETY: the host's contract.
-    unsafe { fmi2::enter_initialization_mode(instance) }
+    unsafe { calls::enter_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::exit_initialization_mode(instance) }
+    unsafe { calls::exit_initialization_mode(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::terminate(instance) }
+    unsafe { calls::terminate(instance) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the host's contract.
-    unsafe { fmi2::reset(instance) }
-}
-
-// ---------------------------------------------------------------------------
-// Getting and setting values
-
-/// Whether `nValues` matches `nvr` (every variable is a scalar), refusing
-/// the call if not.
-///
-/// # Safety
-/// As [`instance_of`].
-unsafe fn scalars(instance: fmi3Instance, function: &str, nvr: usize, nValues: usize) -> bool {
-    nvr == nValues || {
-        let reason = format!("nValues = {nValues} differs from nValueReferences = {nvr}: every variable is a scalar");
-        // SAFETY: the caller's contract.
-        unsafe { refuse(instance, function, &reason) };
-        false
-    }
-}
-
-/// The value references of `vr` as a slice, if it is one.
-///
-/// # Safety
-/// `vr` must be NULL or hold `nvr` elements.
-unsafe fn references<'a>(vr: *const fmi3ValueReference, nvr: usize) -> Option<&'a [fmi3ValueReference]> {
-    // SAFETY: the caller's contract.
-    unsafe { array(vr, nvr) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3GetFloat64";
-    // The common case first, as fmi2GetReal's: all checks passed (a `time`
-    // among the references is no variable of the store and fails them).
-    if nValueReferences == nValues
-        // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { fmi2::real_read_ready(instance, valueReferences, nValueReferences, values) }
-    {
-        return fmi3OK;
-    }
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract on the instance and on both arrays.
-    let (me, vrs, out) =
-        unsafe { (instance_of(instance), references(valueReferences, nValueReferences), array_mut(values, nValues)) };
-    // The independent variable `time`, which the value store does not hold:
-    // the others are read by fmi2GetReal (checked before anything is
-    // written), then time is filled in.
-    if let (Some(me), Some(vrs), Some(out)) = (me, vrs, out) {
-        let time = xml::time_value_reference(me.spec);
-        if vrs.contains(&time) {
-            let now = me.time();
-            let others: Vec<fmi3ValueReference> = vrs.iter().copied().filter(|&v| v != time).collect();
-            let mut read = vec![0.0; others.len()];
-            // SAFETY: both arrays are ours and `others.len()` long.
-            let status = unsafe { fmi2::get_real(instance, others.as_ptr(), others.len(), read.as_mut_ptr()) };
-            if status == fmi3OK {
-                let mut read = read.into_iter();
-                for (slot, &v) in out.iter_mut().zip(vrs) {
-                    *slot = if v == time { now } else { read.next().unwrap_or(now) };
-                }
-            }
-            return status;
-        }
-    }
-    // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::real_read_in_full(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3SetFloat64";
-    // The common case first, as fmi2SetReal's: all checks passed (a `time`
-    // among the references is no variable of the store and fails them,
-    // changing nothing).
-    if nValueReferences == nValues
-        // SAFETY: the host's contract on the instance and on both arrays.
-        && unsafe { fmi2::real_write_ready(instance, valueReferences, nValueReferences, values) }
-    {
-        return fmi3OK;
-    }
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, NAME, nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract on the instance and on `valueReferences`.
-    if let (Some(me), Some(vrs)) = unsafe { (instance_of(instance), references(valueReferences, nValueReferences)) }
-        && vrs.contains(&xml::time_value_reference(me.spec))
-    {
-        let reason = "time is the independent variable: the host sets it through fmi3DoStep or fmi3SetTime";
-        // SAFETY: the host's contract.
-        return unsafe { refuse(instance, NAME, reason) };
-    }
-    // SAFETY: the host's contract; nValues == nValueReferences.
-    unsafe { fmi2::real_write_in_full(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3GetInt32", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::get_integer(instance, valueReferences, nValueReferences, values) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3SetInt32", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // SAFETY: the host's contract; fmi3Int32 is fmi2Integer.
-    unsafe { fmi2::set_integer(instance, valueReferences, nValueReferences, values) }
-}
-
-/// fmi3Boolean is a one-byte C bool, fmi2Boolean an int: the values go
-/// through a copy.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3GetBoolean", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    let mut read = vec![fmi2False; nValues];
-    // A NULL `values` stays NULL, for fmi2GetBoolean to refuse.
-    let target = if values.is_null() && nValues > 0 { ptr::null_mut() } else { read.as_mut_ptr() };
-    // SAFETY: the host's contract on `valueReferences`; `target` is ours.
-    let status = unsafe { fmi2::get_boolean(instance, valueReferences, nValueReferences, target) };
-    if status == fmi3OK
-        // SAFETY: the host's contract on `values`.
-        && let Some(out) = unsafe { array_mut(values, nValues) }
-    {
-        for (slot, value) in out.iter_mut().zip(read) {
-            *slot = value != fmi2False;
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    if !unsafe { scalars(instance, "fmi3SetBoolean", nValueReferences, nValues) } {
-        return fmi3Error;
-    }
-    // Read as bytes: any non-zero byte is true.
-    // SAFETY: the host's contract on `values` (one byte each).
-    let copied: Option<Vec<fmi2Boolean>> =
-        unsafe { array(values as *const u8, nValues) }.map(|bytes| bytes.iter().map(|&b| boolean(b != 0)).collect());
-    let source = copied.as_ref().map_or(ptr::null(), |v| v.as_ptr());
-    // SAFETY: the host's contract on `valueReferences`; `source` is ours or NULL.
-    unsafe { fmi2::set_boolean(instance, valueReferences, nValueReferences, source) }
-}
-
-// Functions of features these FMUs do not provide, each refused with its
-// reason whatever the arguments (written out for cbindgen, as above).
-
-// ---------------------------------------------------------------------------
-// FMU state: FMI 2.0's functions with FMI 3.0's names (same snapshot format
-// and checks; an FMI 2.0 snapshot names the GUID, an FMI 3.0 one the
-// instantiation token, so neither restores into the other).
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::get_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::set_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::free_fmu_state(instance, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    size: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::serialized_fmu_state_size(instance, FMUState, size) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializeFMUState(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    serializedState: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::serialize_fmu_state(instance, FMUState, serializedState as *mut c_char, size) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(
-    instance: fmi3Instance,
-    serializedState: *const fmi3Byte,
-    size: usize,
-    FMUState: *mut fmi3FMUState,
-) -> fmi3Status {
-    // SAFETY: the host's contract; bytes either way.
-    unsafe { fmi2::deserialize_fmu_state(instance, serializedState as *const c_char, size, FMUState) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-    instance: fmi3Instance,
-    unknowns: *const fmi3ValueReference,
-    nUnknowns: usize,
-    knowns: *const fmi3ValueReference,
-    nKnowns: usize,
-    seed: *const fmi3Float64,
-    nSeed: usize,
-    sensitivity: *mut fmi3Float64,
-    nSensitivity: usize,
-) -> fmi3Status {
-    const NAME: &str = "fmi3GetDirectionalDerivative";
-    if nSeed != nKnowns || nSensitivity != nUnknowns {
-        let reason = format!(
-            "nSeed = {nSeed} and nSensitivity = {nSensitivity} must equal nKnowns = {nKnowns} and nUnknowns = {nUnknowns}: every variable is a scalar"
-        );
-        // SAFETY: the host's contract.
-        return unsafe { refuse(instance, NAME, &reason) };
-    }
-    // SAFETY: the host's contract.
-    unsafe { fmi2::get_directional_derivative(instance, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity) }
+    unsafe { calls::reset(instance) }
 }
 
 // ---------------------------------------------------------------------------
@@ -625,7 +361,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     }
     // SAFETY: the host's contract.
     let status = unsafe {
-        fmi2::do_step(
+        calls::do_step(
             instance,
             currentCommunicationPoint,
             communicationStepSize,
@@ -638,8 +374,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     // events in co-simulation, never a request to stop, never early, and
     // lastSuccessfulTime the time reached, which after fmi3Discard is the
     // start of the discarded step (the values there are kept).
-    use crate::fmi2::types::fmi2Status::{fmi2Discard, fmi2Warning};
-    let stepped = matches!(status, fmi3OK | fmi2Warning | fmi2Discard);
+    let stepped = matches!(status, Status::OK | Status::Warning | Status::Discard);
     // SAFETY: the host's contract.
     if let Some(me) = unsafe { instance_of(instance) }.filter(|_| stepped) {
         // SAFETY: each pointer checked non-NULL above; the host's contract.
@@ -651,194 +386,4 @@ pub unsafe extern "C" fn fmi3DoStep(
         }
     }
     status
-}
-
-// ---------------------------------------------------------------------------
-// Model Exchange
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::enter_event_mode(instance) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { fmi2::enter_continuous_time_mode(instance) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-    instance: fmi3Instance,
-    discreteStatesNeedUpdate: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-    nextEventTimeDefined: *mut fmi3Boolean,
-    nextEventTime: *mut fmi3Float64,
-) -> fmi3Status {
-    const NAME: &str = "fmi3UpdateDiscreteStates";
-    let flags = [
-        (discreteStatesNeedUpdate, "discreteStatesNeedUpdate"),
-        (terminateSimulation, "terminateSimulation"),
-        (nominalsOfContinuousStatesChanged, "nominalsOfContinuousStatesChanged"),
-        (valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged"),
-        (nextEventTimeDefined, "nextEventTimeDefined"),
-        (nextEventTime as *mut bool, "nextEventTime"),
-    ];
-    // SAFETY: the host's contract.
-    if let Err(status) = unsafe { check_outputs(instance, NAME, &flags) } {
-        return status;
-    }
-    let mut info = fmi2EventInfo {
-        newDiscreteStatesNeeded: fmi2False,
-        terminateSimulation: fmi2False,
-        nominalsOfContinuousStatesChanged: fmi2False,
-        valuesOfContinuousStatesChanged: fmi2False,
-        nextEventTimeDefined: fmi2False,
-        nextEventTime: 0.0,
-    };
-    // SAFETY: the host's contract; `info` is ours.
-    let status = unsafe { crate::fmi2::api::new_discrete_states(instance, &mut info) };
-    if status == fmi3OK {
-        // SAFETY: each pointer checked non-NULL above; the host's contract.
-        unsafe {
-            discreteStatesNeedUpdate.write(info.newDiscreteStatesNeeded != fmi2False);
-            terminateSimulation.write(info.terminateSimulation != fmi2False);
-            nominalsOfContinuousStatesChanged.write(info.nominalsOfContinuousStatesChanged != fmi2False);
-            valuesOfContinuousStatesChanged.write(info.valuesOfContinuousStatesChanged != fmi2False);
-            nextEventTimeDefined.write(info.nextEventTimeDefined != fmi2False);
-            nextEventTime.write(info.nextEventTime);
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    instance: fmi3Instance,
-    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    enterEventMode: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status {
-    let (mut enter, mut terminate) = (fmi2False, fmi2False);
-    // NULL outputs stay NULL, for fmi2CompletedIntegratorStep to refuse.
-    let enter_ptr = if enterEventMode.is_null() { ptr::null_mut() } else { &mut enter as *mut fmi2Boolean };
-    let terminate_ptr =
-        if terminateSimulation.is_null() { ptr::null_mut() } else { &mut terminate as *mut fmi2Boolean };
-    // SAFETY: the host's contract; the output pointers are ours or NULL.
-    let status = unsafe {
-        crate::fmi2::api::completed_integrator_step(
-            instance,
-            boolean(noSetFMUStatePriorToCurrentPoint),
-            enter_ptr,
-            terminate_ptr,
-        )
-    };
-    if status == fmi3OK {
-        // SAFETY: non-NULL (else the call was refused); the host's contract.
-        unsafe {
-            enterEventMode.write(enter != fmi2False);
-            terminateSimulation.write(terminate != fmi2False);
-        }
-    }
-    status
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::set_time(instance, time) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *const fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::set_continuous_states(instance, continuousStates, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    instance: fmi3Instance,
-    derivatives: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_derivatives(instance, derivatives, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetEventIndicators(
-    instance: fmi3Instance,
-    eventIndicators: *mut fmi3Float64,
-    nEventIndicators: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_event_indicators(instance, eventIndicators, nEventIndicators) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_continuous_states(instance, continuousStates, nContinuousStates) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    instance: fmi3Instance,
-    nominals: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { crate::fmi2::api::get_nominals_of_continuous_states(instance, nominals, nContinuousStates) }
-}
-
-/// The answer of the two counts, which FMI 3.0 allows in every state but
-/// fatal (they follow from the declaration).
-///
-/// # Safety
-/// As [`instance_of`]; `out` NULL or writable.
-unsafe fn count(
-    instance: fmi3Instance,
-    function: &str,
-    out: *mut usize,
-    count: impl Fn(&Instance) -> usize,
-) -> fmi3Status {
-    // SAFETY: the caller's contract.
-    let Some(me) = (unsafe { instance_of(instance) }) else { return fmi3Error };
-    if out.is_null() {
-        // SAFETY: the caller's contract.
-        return unsafe { refuse(instance, function, "argument is NULL") };
-    }
-    // SAFETY: non-NULL, and the caller's contract.
-    unsafe { out.write(count(me)) };
-    fmi3OK
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-    instance: fmi3Instance,
-    nContinuousStates: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { count(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, Instance::continuous_state_count) }
-}
-
-/// The events are time events: no event indicators.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-    instance: fmi3Instance,
-    nEventIndicators: *mut usize,
-) -> fmi3Status {
-    // SAFETY: the host's contract.
-    unsafe { count(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, |_| 0) }
 }

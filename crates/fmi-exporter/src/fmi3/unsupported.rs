@@ -14,7 +14,6 @@
 
 use super::api::{instance_of, refuse};
 use super::types::*;
-use crate::fmi2::types::fmi2Status::{fmi2Error as fmi3Error, fmi2OK as fmi3OK};
 
 /// Every refused function, named as its C name without `fmi3`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,7 +172,7 @@ unsafe fn refused_values(
     // SAFETY: the caller's contract.
     let Some(me) = (unsafe { instance_of(instance) }) else { return fmi3Error };
     // SAFETY: the caller's contract.
-    match unsafe { crate::fmi2::api::array(vr, nvr) } {
+    match unsafe { crate::engine::boundary::array(vr, nvr) } {
         // SAFETY: the caller's contract.
         None => unsafe { refuse(instance, name, "argument valueReferences is NULL") },
         Some([]) => fmi3OK,
