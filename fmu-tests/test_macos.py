@@ -43,10 +43,21 @@ def _has_macos_binaries() -> bool:
         return any(name.startswith("binaries/darwin64/") for name in archive.namelist())
 
 
-# The release build makes the macOS libraries only with FLEXJOINT_MACOS=1 until
-# they are on by default (scripts/build-platform-binaries, issue 23).
+# The release build makes the macOS libraries unless FLEXJOINT_MACOS=0 leaves
+# them out (scripts/build-platform-binaries).
 pytestmark = pytest.mark.skipif(not _has_macos_binaries(), reason="dist/ has no macOS libraries: "
-                                "FLEXJOINT_MACOS=1 scripts/build-fmus --all-platforms builds them")
+                                "it was built with FLEXJOINT_MACOS=0")
+# The exported names that are not FMI functions, each for a reason the
+# build cannot remove (docs/PLATFORMS.md, "Third round"). On every platform:
+# the exporter's registry hook, a #[no_mangle] Rust function through which
+# fmi-exporter finds the FMU crate's models at link time (Rust has no way to
+# hide a #[no_mangle] symbol; a host never calls it). On Mach-O only: the
+# dylib's own header and its __dso_handle, which Zig's linker exports, and
+# the two availability checks (`@available`) that
+# Rust's standard library defines as weak symbols for C code on Apple
+# targets; -Zdefault-visibility=hidden hides every other Rust symbol.
+NOT_FMI_EVERYWHERE = {"fmi_exporter_models"}
+NOT_FMI_MACH_O = {"_mh_dylib_header", "__dso_handle", "__isOSVersionAtLeast", "__isPlatformVersionAtLeast"}
 # folder (FMI 2.0), folder (FMI 3.0), CPU type, oldest macOS
 MACOS = [
     ("darwin64", "x86_64-darwin", 0x01000007, (10, 12, 0)),
@@ -220,14 +231,16 @@ def test_the_macos_library(model, folder, fmi3_folder, cpu_type, oldest, tmp_pat
     assert library.header.header.cputype == cpu_type, hex(library.header.header.cputype)
     assert library.header.header.filetype == mach_o.MH_DYLIB
 
-    # The FMI functions and nothing else: what the linux64 library exports,
-    # read from the export trie (dyld's list) by two readers that must agree.
+    # The FMI functions and nothing else but the few names listed above:
+    # what the linux64 library exports, read from the export trie (dyld's
+    # list) by two readers that must agree.
     trie = trie_exports(export_trie(path.read_bytes()))
     assert trie == llvm_exports(path), "this file's trie reader and llvm-objdump disagree"
     exported = {name.removeprefix("_") for name in trie}
-    expected = elf_exports(read_binary(fmu, "linux64", tmp_path))
+    linux64 = elf_exports(read_binary(fmu, "linux64", tmp_path))
+    assert {n for n in linux64 if not n.startswith(("fmi2", "fmi3"))} == NOT_FMI_EVERYWHERE, sorted(linux64)[:10]
+    expected = linux64 | NOT_FMI_MACH_O
     assert exported == expected, f"extra {sorted(exported - expected)[:10]}, missing {sorted(expected - exported)[:10]}"
-    assert exported and all(name.startswith(("fmi2", "fmi3")) for name in exported), sorted(exported)[:10]
     assert library.local_symbol_count() == 0, "local symbols left: the library was not stripped"
 
     # Undefined symbols only from libSystem, the one library it loads.
