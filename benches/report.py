@@ -285,6 +285,8 @@ class Data:
         instructions_path = directory / "c_host_instructions.json"
         self.instructions = json.loads(instructions_path.read_text()) if instructions_path.exists() else None
         self.perf = perf_categories(directory / "perf-loop.txt")
+        batches_path = directory / "robustness_bench.json"  # study/robustness/bench.py, which scripts/bench runs
+        self.batches = json.loads(batches_path.read_text()) if batches_path.exists() else None
         self.meta = self.cost["meta"]
         self.case = {c["name"]: c for c in self.cost["cases"]}
         self.med = {name: c["ns"]["median"] for name, c in self.case.items()}
@@ -786,6 +788,45 @@ def accuracy(d: Data) -> dict:
     }
 
 
+def batches(d: Data) -> dict:
+    """Whole closed-loop runs per minute against issue 24's goals, from the
+    robustness bench's JSON (its own report: docs/robustness/benchmark.md)."""
+    b = d.batches
+    if b is None or "goals" not in b:
+        return {"batches_section": "Not measured in this run (`study/robustness/bench.py` wrote no "
+                                   "`robustness_bench.json` with its goals)."}
+    peer = {r["controller"]: r for r in b.get("numpy_peer") or []}
+    rows = [[r["controller"], f"{60 / r['native_study_run_s']:,.0f}", f"{60 / r['native_study_run_cpu_s']:,.0f}",
+             f"{60 / r['native_floor_cpu_s']:,.0f}", f"{60 / r['closed_loop_run_cpu_s']:,.0f}",
+             f"{peer[r['controller']]['runs_per_min_cpu']:,.0f}" if r["controller"] in peer else "-"]
+            for r in b["masters"]]
+    goal_runs, goal_full_s = b["goals"]["runs_per_min_per_core"], b["goals"]["full_study_s"]  # the bench's own
+    worst = min(60 / r["native_study_run_s"] for r in b["masters"])
+    full = b.get("full_study")
+    one_worker = next(r for r in b["dask_native"] if r["workers"] == 1)
+
+    def verdict(met: bool) -> str:
+        return "met" if met else "**missed**"
+
+    lines = [
+        table(["controller", "native master, study run [runs/min]", "the same, CPU time", "FMU-only floor, CPU time",
+               "Python master, CPU time", "NumPy peer, CPU time"], rows),
+        "",
+        f"- Goal of at least {goal_runs:,} ten-second regulation runs per minute per core: "
+        f"{verdict(worst >= goal_runs)} ({worst:,.0f} and more in one process; "
+        f"{one_worker['runs_per_min']:,.0f} on a Dask LocalCluster of one worker, Dask's cost per task included).",
+    ]
+    if full:
+        lines.append(f"- Goal of the full study ({full['runs']:,} runs) in under {goal_full_s / 60:.0f} minutes on "
+                     f"2 cores: {verdict(full['elapsed_s'] < goal_full_s)} ({full['elapsed_s']:.0f} s on "
+                     f"{full['workers']} workers).")
+    before, after = b["machine"]["load_average_before"][0], b["machine"]["load_average_after"][0]
+    lines.append(f"\nLoad average {before:.1f} before and {after:.1f} after. Reproduce: "
+                 "`scripts/robustness --no-build --bench`; the whole report, with the NumPy peer's batch size and "
+                 "where a run's time goes: [docs/robustness/benchmark.md](docs/robustness/benchmark.md).")
+    return {"batches_section": "\n".join(lines)}
+
+
 def method(d: Data) -> dict:
     meta = d.meta
     return {"batch_us": f"{meta['batch_target_ns'] / 1000:.0f}", "rounds": f"{meta['rounds']:.0f}",
@@ -793,7 +834,7 @@ def method(d: Data) -> dict:
 
 
 SECTIONS = (header_and_machine, targets, cost_per_step, overhead, c_host, arithmetic_limit, allocations, whole_runs,
-            host_cost, accuracy, method)
+            host_cost, accuracy, batches, method)
 
 
 def render(fields: dict[str, str]) -> str:

@@ -341,6 +341,7 @@ def main(argv=None) -> int:
     report = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
                           "python": platform.python_version(), "load_average_before": load_before,
                           "load_average_after": load_after},
+              "goals": {"runs_per_min_per_core": GOAL_RUNS_PER_MIN_PER_CORE, "full_study_s": GOAL_FULL_STUDY_S},
               "masters": masters, "numpy_peer": peer, "load_average_after_numpy_peer": load_peer, "split": split, "other_hosts": hosts, "dask": scaling,
               "dask_native": native_scaling, "full_study": full,
               "load_average_after_python_dask": load_python_dask, "load_average_after_native_dask": load_native_dask}
