@@ -931,9 +931,10 @@ fn the_fuzzers_seeds_decode_to_whole_sequences() {
         assert_eq!(fuzzing::decode_sequence(&op(), &bytes, MAX_CALLS).len(), MAX_CALLS);
     }
     // A model byte, then the calls.
-    for bytes in fuzzing::seed_corpus("fmi2_me_calls", 8, model_exchange::MAX_ME_CALLS + 1) {
-        let calls = fuzzing::decode_sequence(&model_exchange::me_op(), &bytes[1..], model_exchange::MAX_ME_CALLS);
-        assert_eq!(calls.len(), model_exchange::MAX_ME_CALLS);
+    use common::model_exchange_ops::{MAX_ME_CALLS, Standard, me_op};
+    for bytes in fuzzing::seed_corpus("fmi2_me_calls", 8, MAX_ME_CALLS + 1) {
+        let calls = fuzzing::decode_sequence(&me_op(Standard::Fmi2), &bytes[1..], MAX_ME_CALLS);
+        assert_eq!(calls.len(), MAX_ME_CALLS);
     }
 }
 
@@ -985,77 +986,8 @@ fn random_call_sequences_match_the_reference_model() {
 
 mod model_exchange {
     use super::*;
+    use common::model_exchange_ops::{self as ops, MeOp, Standard};
     use fmi_exporter::engine::state::Function;
-
-    #[derive(Clone, Debug)]
-    pub(super) enum MeOp {
-        Setup,
-        Enter,
-        Exit,
-        EnterEventMode,
-        NewDiscreteStates {
-            null: bool,
-        },
-        EnterContinuousTimeMode,
-        CompletedIntegratorStep {
-            null: bool,
-        },
-        SetTime {
-            pick: u8,
-        },
-        SetStates {
-            values: Vec<u8>,
-            null: bool,
-        },
-        GetStates {
-            function: u8,
-            n: u8,
-            null: bool,
-        },
-        EventIndicators {
-            n: u8,
-        },
-        SetInput {
-            pick: u8,
-        },
-        SetTunable {
-            pick: u8,
-        },
-        DoStep,
-        Terminate,
-        Reset,
-        SaveState,
-        RestoreState {
-            pick: u8,
-        },
-        /// The host's ordinary next call for the state.
-        Advance,
-    }
-
-    pub(super) fn me_op() -> impl Strategy<Value = MeOp> {
-        prop_oneof![
-            1 => Just(MeOp::Setup),
-            1 => Just(MeOp::Enter),
-            1 => Just(MeOp::Exit),
-            2 => Just(MeOp::EnterEventMode),
-            2 => prop::bool::weighted(0.1).prop_map(|null| MeOp::NewDiscreteStates { null }),
-            2 => Just(MeOp::EnterContinuousTimeMode),
-            2 => prop::bool::weighted(0.2).prop_map(|null| MeOp::CompletedIntegratorStep { null }),
-            3 => any::<u8>().prop_map(|pick| MeOp::SetTime { pick }),
-            4 => (prop::collection::vec(any::<u8>(), 0..6), prop::bool::weighted(0.1))
-                .prop_map(|(values, null)| MeOp::SetStates { values, null }),
-            4 => (0..3u8, 0..6u8, prop::bool::weighted(0.1)).prop_map(|(function, n, null)| MeOp::GetStates { function, n, null }),
-            1 => (0..3u8).prop_map(|n| MeOp::EventIndicators { n }),
-            2 => any::<u8>().prop_map(|pick| MeOp::SetInput { pick }),
-            1 => any::<u8>().prop_map(|pick| MeOp::SetTunable { pick }),
-            1 => Just(MeOp::DoStep),
-            1 => Just(MeOp::Terminate),
-            1 => Just(MeOp::Reset),
-            1 => Just(MeOp::SaveState),
-            1 => any::<u8>().prop_map(|pick| MeOp::RestoreState { pick }),
-            8 => Just(MeOp::Advance),
-        ]
-    }
 
     /// The ME table, written from the standard independently of state.rs:
     /// I instantiated, N initialization mode, V event mode, K continuous-time
@@ -1152,7 +1084,8 @@ mod model_exchange {
                     }
                     ("fmi2EnterEventMode", fmi2EnterEventMode(c), want)
                 }
-                MeOp::NewDiscreteStates { null } => {
+                MeOp::DiscreteStates { null } => {
+                    let null = null.is_some();
                     let want = ok(me_allowed(Function::NewDiscreteStates, state) && !null);
                     let mut info = std::mem::zeroed::<fmi2EventInfo>();
                     let p = if null { ptr::null_mut() } else { &mut info as *mut fmi2EventInfo };
@@ -1166,6 +1099,7 @@ mod model_exchange {
                     ("fmi2EnterContinuousTimeMode", fmi2EnterContinuousTimeMode(c), want)
                 }
                 MeOp::CompletedIntegratorStep { null } => {
+                    let null = null.is_some();
                     let want = ok(me_allowed(Function::CompletedIntegratorStep, state) && !null);
                     let (mut event, mut terminate) = (7, 7);
                     let p = if null { ptr::null_mut() } else { &mut event as *mut fmi2Boolean };
@@ -1326,45 +1260,21 @@ mod model_exchange {
         assert_eq!(live_allocations(), before, "the ME sequence leaked (blocks, bytes)");
     }
 
-    /// The longest ME sequence drawn.
-    pub(super) const MAX_ME_CALLS: usize = 200;
-
-    /// A model and a sequence of ME calls on one instance of it.
-    fn strategy() -> impl Strategy<Value = (usize, Vec<MeOp>)> {
-        (0..MODELS.len(), prop::collection::vec(me_op(), 1..MAX_ME_CALLS))
-    }
-
     /// Works out the GUIDs (once per process) before the leak check counts.
     fn warm_up() {
-        for model in MODELS {
-            drop(Fmu::new_model_exchange(model));
-        }
+        ops::warm_up(Fmu::new_model_exchange);
     }
 
     /// One input of the fuzz target fmi2_me_calls.
     pub(super) fn fuzz(bytes: &[u8]) {
         static WARM_UP: std::sync::Once = std::sync::Once::new();
         WARM_UP.call_once(warm_up);
-        // The first byte picks the model, each chunk after it a call.
-        let Some((&model, calls)) = bytes.split_first() else { return };
-        run_me_sequence(model as usize % MODELS.len(), &fuzzing::decode_sequence(&me_op(), calls, MAX_ME_CALLS));
+        ops::fuzz_input(Standard::Fmi2, bytes, run_me_sequence);
     }
 
     #[test]
     fn random_model_exchange_sequences_match_the_reference_model() {
-        let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
-        let config = Config {
-            cases: cases.unwrap_or(500),
-            rng_seed: if cases.is_some() { RngSeed::Random } else { RngSeed::Fixed(DEFAULT_SEED) },
-            failure_persistence: None,
-            ..Config::default()
-        };
         warm_up();
-        TestRunner::new(config)
-            .run(&strategy(), |(model, ops)| {
-                run_me_sequence(model, &ops);
-                Ok(())
-            })
-            .unwrap();
+        ops::run_sequences(Standard::Fmi2, DEFAULT_SEED, run_me_sequence);
     }
 }

@@ -552,9 +552,10 @@ fn the_fuzzers_seeds_decode_to_whole_sequences() {
         assert_eq!(fuzzing::decode_sequence(&op(), &bytes, MAX_CALLS).len(), MAX_CALLS);
     }
     // A model byte, then the calls.
-    for bytes in fuzzing::seed_corpus("fmi3_me_calls", 8, model_exchange::MAX_ME_CALLS + 1) {
-        let calls = fuzzing::decode_sequence(&model_exchange::me_op(), &bytes[1..], model_exchange::MAX_ME_CALLS);
-        assert_eq!(calls.len(), model_exchange::MAX_ME_CALLS);
+    use common::model_exchange_ops::{MAX_ME_CALLS, Standard, me_op};
+    for bytes in fuzzing::seed_corpus("fmi3_me_calls", 8, MAX_ME_CALLS + 1) {
+        let calls = fuzzing::decode_sequence(&me_op(Standard::Fmi3), &bytes[1..], MAX_ME_CALLS);
+        assert_eq!(calls.len(), MAX_ME_CALLS);
     }
 }
 
@@ -598,76 +599,8 @@ fn random_fmi3_call_sequences_match_the_reference_model() {
 
 mod model_exchange {
     use super::*;
+    use common::model_exchange_ops::{self as ops, MeOp, Standard};
     use fmi2_host::fmi3::Fmu3;
-
-    #[derive(Clone, Debug)]
-    pub(super) enum MeOp {
-        Enter,
-        Exit,
-        EnterEventMode,
-        UpdateDiscreteStates {
-            null: u8,
-        },
-        EnterContinuousTimeMode,
-        CompletedIntegratorStep {
-            null: u8,
-        },
-        SetTime {
-            pick: u8,
-        },
-        SetStates {
-            values: Vec<u8>,
-            null: bool,
-        },
-        GetStates {
-            function: u8,
-            n: u8,
-            null: bool,
-        },
-        EventIndicators {
-            n: u8,
-        },
-        SetInput {
-            pick: u8,
-        },
-        SetTunable {
-            pick: u8,
-        },
-        DoStep,
-        Terminate,
-        Reset,
-        SaveState,
-        RestoreState {
-            pick: u8,
-        },
-        /// The host's ordinary next call for the state.
-        Advance,
-    }
-
-    pub(super) fn me_op() -> impl Strategy<Value = MeOp> {
-        prop_oneof![
-            1 => Just(MeOp::Enter),
-            1 => Just(MeOp::Exit),
-            2 => Just(MeOp::EnterEventMode),
-            // null: 0..6 names an output left NULL, anything else none.
-            2 => (0..30u8).prop_map(|null| MeOp::UpdateDiscreteStates { null }),
-            2 => Just(MeOp::EnterContinuousTimeMode),
-            2 => (0..10u8).prop_map(|null| MeOp::CompletedIntegratorStep { null }),
-            3 => any::<u8>().prop_map(|pick| MeOp::SetTime { pick }),
-            4 => (prop::collection::vec(any::<u8>(), 0..6), prop::bool::weighted(0.1))
-                .prop_map(|(values, null)| MeOp::SetStates { values, null }),
-            4 => (0..3u8, 0..6u8, prop::bool::weighted(0.1)).prop_map(|(function, n, null)| MeOp::GetStates { function, n, null }),
-            1 => (0..3u8).prop_map(|n| MeOp::EventIndicators { n }),
-            2 => any::<u8>().prop_map(|pick| MeOp::SetInput { pick }),
-            1 => any::<u8>().prop_map(|pick| MeOp::SetTunable { pick }),
-            1 => Just(MeOp::DoStep),
-            1 => Just(MeOp::Terminate),
-            1 => Just(MeOp::Reset),
-            1 => Just(MeOp::SaveState),
-            1 => any::<u8>().prop_map(|pick| MeOp::RestoreState { pick }),
-            8 => Just(MeOp::Advance),
-        ]
-    }
 
     /// FMI 3.0's Model Exchange table, written from the standard (2.3, the
     /// states' lists of allowed functions, and 3.2) independently of
@@ -732,6 +665,7 @@ mod model_exchange {
         // call, or NULL where the operation says, which the exporter must detect.
         let (name, got, want): (&str, fmi2Status, fmi2Status) = unsafe {
             match *op {
+                MeOp::Setup => unreachable!("FMI 3.0 sets the experiment up in fmi3EnterInitializationMode"),
                 MeOp::Enter => {
                     let want = ok(me_allowed("fmi3EnterInitializationMode", state));
                     if want == fmi2OK {
@@ -779,8 +713,8 @@ mod model_exchange {
                     }
                     ("fmi3EnterEventMode", fmi3EnterEventMode(c), want)
                 }
-                MeOp::UpdateDiscreteStates { null } => {
-                    let null = (null < 6).then_some(null as usize);
+                MeOp::DiscreteStates { null } => {
+                    let null = null.map(usize::from);
                     let want = ok(me_allowed("fmi3UpdateDiscreteStates", state) && null.is_none());
                     let (mut flags, mut next_event_time) = ([true; 5], -1.0f64);
                     let [a, b, cc, d, e] = &mut flags;
@@ -806,7 +740,6 @@ mod model_exchange {
                     ("fmi3EnterContinuousTimeMode", fmi3EnterContinuousTimeMode(c), want)
                 }
                 MeOp::CompletedIntegratorStep { null } => {
-                    let null = (null < 2).then_some(null);
                     let want = ok(me_allowed("fmi3CompletedIntegratorStep", state) && null.is_none());
                     let (mut enter, mut terminate) = (true, true);
                     let p = if null == Some(0) { ptr::null_mut() } else { &mut enter as *mut bool };
@@ -977,46 +910,22 @@ mod model_exchange {
         ME_SEQUENCES.fetch_add(1, Ordering::Relaxed);
     }
 
-    /// The longest ME sequence drawn.
-    pub(super) const MAX_ME_CALLS: usize = 200;
-
-    /// A model and a sequence of ME calls on one instance of it.
-    fn strategy() -> impl Strategy<Value = (usize, Vec<MeOp>)> {
-        (0..MODELS.len(), prop::collection::vec(me_op(), 1..MAX_ME_CALLS))
-    }
-
     /// Allocates each model's token (once per process) before the leak check counts.
     fn warm_up() {
-        for model in MODELS {
-            drop(Fmu3::model_exchange(model));
-        }
+        ops::warm_up(Fmu3::model_exchange);
     }
 
     /// One input of the fuzz target fmi3_me_calls.
     pub(super) fn fuzz(bytes: &[u8]) {
         static WARM_UP: std::sync::Once = std::sync::Once::new();
         WARM_UP.call_once(warm_up);
-        // The first byte picks the model, each chunk after it a call.
-        let Some((&model, calls)) = bytes.split_first() else { return };
-        run_me_sequence(model as usize % MODELS.len(), &fuzzing::decode_sequence(&me_op(), calls, MAX_ME_CALLS));
+        ops::fuzz_input(Standard::Fmi3, bytes, run_me_sequence);
     }
 
     #[test]
     fn random_fmi3_model_exchange_sequences_match_the_reference_model() {
-        let cases: Option<u32> = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok());
-        let config = Config {
-            cases: cases.unwrap_or(500),
-            rng_seed: if cases.is_some() { RngSeed::Random } else { RngSeed::Fixed(DEFAULT_SEED) },
-            failure_persistence: None,
-            ..Config::default()
-        };
         warm_up();
-        TestRunner::new(config)
-            .run(&strategy(), |(model, ops)| {
-                run_me_sequence(model, &ops);
-                Ok(())
-            })
-            .unwrap();
+        ops::run_sequences(Standard::Fmi3, DEFAULT_SEED, run_me_sequence);
         let count = |c: &AtomicU64| c.load(Ordering::Relaxed);
         let statuses: Vec<u64> = ME_STATUS_COUNTS.iter().map(count).collect();
         let states: Vec<u64> = ME_STATE_COUNTS.iter().map(count).collect();

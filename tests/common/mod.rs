@@ -15,6 +15,7 @@ use std::ffi::CString;
 
 pub mod fuzzing;
 pub mod matrix;
+pub mod model_exchange_ops;
 pub mod reference_model;
 
 // The models of this crate, which fmi2Instantiate serves in the test binary.
