@@ -27,7 +27,7 @@ mod common;
 use common::reference_model::*;
 use common::*;
 use fmi_exporter::engine::state::InstanceState;
-use fmi_exporter::{Causality, Type};
+use fmi_exporter::{Causality, ModelSpec, Type};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::collections::BTreeMap;
@@ -382,6 +382,19 @@ fn run_op(world: &mut World, op: &Op) {
     check_world(world, op);
 }
 
+/// A call on a live instance, with what its prediction starts from.
+struct Call<'a> {
+    slot: &'a mut Slot,
+    c: fmi2Component,
+    spec: &'static ModelSpec,
+    state: InstanceState,
+}
+
+/// A call's function name, the status it returned and the one predicted.
+type Outcome = (&'static str, fmi2Status, fmi2Status);
+
+/// A call on an instance of a slot (or on NULL if the slot is empty),
+/// passed to the function of its group and checked by `expect`.
 fn run_instance_op(world: &mut World, op: &Op) {
     let slot_index = match *op {
         Op::SetDebugLogging { slot, .. }
@@ -413,11 +426,33 @@ fn run_instance_op(world: &mut World, op: &Op) {
     let handles = world.handles();
     let foreign = world.foreign();
     let slot = world.slots[slot_index].as_mut().unwrap();
-    let model = slot.model;
-    let spec = spec(model);
-    let state = slot.predicted.state;
     let log_start = slot.fmu.log.len();
-    let (function, status, want): (&str, fmi2Status, fmi2Status) = match *op {
+    let call = Call { spec: spec(slot.model), state: slot.predicted.state, slot, c };
+    let (function, status, want) = match *op {
+        Op::SetDebugLogging { .. }
+        | Op::SetupExperiment { .. }
+        | Op::Enter { .. }
+        | Op::Exit { .. }
+        | Op::Terminate { .. }
+        | Op::Reset { .. } => lifecycle_call(call, op),
+        Op::Get { .. } => get_call(call, op),
+        Op::Set { .. } => set_call(call, op),
+        Op::DoStep { .. } | Op::Status { .. } => step_call(call, op),
+        Op::GetFMUstate { .. } | Op::SetFMUstate { .. } | Op::FreeFMUstate { .. } => {
+            fmu_state_call(call, slot_index, &handles, foreign, op)
+        }
+        Op::Serialize { .. } | Op::Deserialize { .. } => serialization_call(call, &mut world.serialized, op),
+        Op::NotProvided { function, .. } => not_provided_call(c, function),
+        _ => unreachable!(),
+    };
+    expect(world, Some(slot_index), function, status, want, log_start, op);
+}
+
+/// The lifecycle: logging, experiment, initialization, termination, reset.
+fn lifecycle_call(call: Call, op: &Op) -> Outcome {
+    let Call { slot, c, spec, state } = call;
+    let model = slot.model;
+    match *op {
         Op::SetDebugLogging { on, category, .. } => {
             let names = ["logStatusError", "logStatusWarning", "logStatusDiscard", "logCalls", "logNoSuch"];
             let mut want = fmi2OK;
@@ -494,6 +529,15 @@ fn run_instance_op(world: &mut World, op: &Op) {
             // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
             ("fmi2Reset", unsafe { fmi2Reset(c) }, want)
         }
+        _ => unreachable!(),
+    }
+}
+
+/// fmi2Get{Real,Integer,Boolean,String}: inputs and parameters read back as predicted.
+fn get_call(call: Call, op: &Op) -> Outcome {
+    let Call { slot, c, spec, state } = call;
+    let model = slot.model;
+    match *op {
         Op::Get { kind, ref vars, null, .. } => {
             let kind = [Type::Real, Type::Integer, Type::Boolean, Type::Real][kind as usize];
             let string = matches!(*op, Op::Get { kind: 3, .. });
@@ -555,6 +599,15 @@ fn run_instance_op(world: &mut World, op: &Op) {
             };
             (function, status, want)
         }
+        _ => unreachable!(),
+    }
+}
+
+/// fmi2Set{Real,Integer,Boolean,String}, predicted by the reference model.
+fn set_call(call: Call, op: &Op) -> Outcome {
+    let Call { slot, c, spec, state } = call;
+    let model = slot.model;
+    match *op {
         Op::Set { kind, ref items, null, .. } => {
             let string = kind == 3;
             let kind = [Type::Real, Type::Integer, Type::Boolean, Type::Real][kind as usize];
@@ -617,6 +670,15 @@ fn run_instance_op(world: &mut World, op: &Op) {
             };
             (function, status, want)
         }
+        _ => unreachable!(),
+    }
+}
+
+/// fmi2DoStep and the status getters.
+fn step_call(call: Call, op: &Op) -> Outcome {
+    let Call { slot, c, state, .. } = call;
+    let model = slot.model;
+    match *op {
         Op::DoStep { h, point, .. } => {
             let h = STEP_SIZES[h as usize];
             let t = slot.predicted.time;
@@ -676,6 +738,21 @@ fn run_instance_op(world: &mut World, op: &Op) {
             }
             (names[function as usize], status, want)
         }
+        _ => unreachable!(),
+    }
+}
+
+/// Getting, setting and freeing FMU states, the own, another instance's
+/// and a pointer to foreign memory.
+fn fmu_state_call(
+    call: Call,
+    slot_index: usize,
+    handles: &[(usize, fmi2FMUstate)],
+    foreign: *mut c_void,
+    op: &Op,
+) -> Outcome {
+    let Call { slot, c, state, .. } = call;
+    match *op {
         Op::GetFMUstate { target, .. } => {
             let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
             let others: Vec<fmi2FMUstate> = handles.iter().filter(|(i, _)| *i != slot_index).map(|(_, h)| *h).collect();
@@ -735,13 +812,22 @@ fn run_instance_op(world: &mut World, op: &Op) {
             }
             ("fmi2FreeFMUstate", status, want)
         }
+        _ => unreachable!(),
+    }
+}
+
+/// Serializing FMU states and deserializing bytes, intact or damaged
+/// (`serialized`: the bytes serialized so far, from any instance).
+fn serialization_call(call: Call, serialized: &mut Vec<(&'static str, Predicted, Vec<u8>)>, op: &Op) -> Outcome {
+    let Call { slot, c, spec, state } = call;
+    let model = slot.model;
+    match *op {
         Op::Serialize { pick: which, size, .. } => {
             let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
             let Some(handle) = pick(&own, which) else {
                 // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
                 let status = unsafe { fmi2SerializeFMUstate(c, ptr::null_mut(), ptr::null_mut(), 0) };
-                expect(world, Some(slot_index), "fmi2SerializeFMUstate", status, fmi2Error, log_start, op);
-                return;
+                return ("fmi2SerializeFMUstate", status, fmi2Error);
             };
             let mut exact = 0usize;
             // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
@@ -766,16 +852,16 @@ fn run_instance_op(world: &mut World, op: &Op) {
             if status == fmi2OK {
                 buffer.truncate(exact);
                 let predicted = slot.states.iter().find(|(h, _)| *h == handle).unwrap().1.clone();
-                world.serialized.push((model, predicted, buffer));
-                if world.serialized.len() > 16 {
-                    world.serialized.remove(0);
+                serialized.push((model, predicted, buffer));
+                if serialized.len() > 16 {
+                    serialized.remove(0);
                 }
             }
             ("fmi2SerializeFMUstate", status, want)
         }
         Op::Deserialize { pick: which, damage, reuse, .. } => {
             let own: Vec<fmi2FMUstate> = slot.states.iter().map(|(h, _)| *h).collect();
-            let chosen = pick(&world.serialized.iter().map(|(m, p, b)| (*m, p, b)).collect::<Vec<_>>(), which)
+            let chosen = pick(&serialized.iter().map(|(m, p, b)| (*m, p, b)).collect::<Vec<_>>(), which)
                 .map(|(m, p, b)| (m, p.clone(), b.clone()));
             let (source_model, source, mut bytes) = chosen.unwrap_or(("none", Predicted::fresh(spec), Vec::new()));
             match damage {
@@ -807,46 +893,46 @@ fn run_instance_op(world: &mut World, op: &Op) {
             }
             ("fmi2DeSerializeFMUstate", status, want)
         }
-        // Calls refused in every state: the two functions no FMU provides,
-        // fmi2CancelStep (no step is ever in progress), and a directional
-        // derivative with a known that no model has (the valid ones are the
-        // misuse matrix's and fmu-tests/test_directional_derivatives.py's).
-        Op::NotProvided { function, .. } => {
-            let one = [0u32];
-            let no_such_known = [u32::MAX];
-            let order = [1];
-            let mut out = [0.0];
-            // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
-            let (name, status) = unsafe {
-                match function {
-                    0 => (
-                        "fmi2GetDirectionalDerivative",
-                        fmi2GetDirectionalDerivative(
-                            c,
-                            one.as_ptr(),
-                            1,
-                            no_such_known.as_ptr(),
-                            1,
-                            [1.0].as_ptr(),
-                            out.as_mut_ptr(),
-                        ),
-                    ),
-                    1 => (
-                        "fmi2SetRealInputDerivatives",
-                        fmi2SetRealInputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr()),
-                    ),
-                    2 => (
-                        "fmi2GetRealOutputDerivatives",
-                        fmi2GetRealOutputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()),
-                    ),
-                    _ => ("fmi2CancelStep", fmi2CancelStep(c)),
-                }
-            };
-            (name, status, fmi2Error)
-        }
         _ => unreachable!(),
+    }
+}
+
+/// Calls refused in every state: the two functions no FMU provides,
+/// fmi2CancelStep (no step is ever in progress), and a directional
+/// derivative with a known that no model has (the valid ones are the
+/// misuse matrix's and fmu-tests/test_directional_derivatives.py's).
+fn not_provided_call(c: fmi2Component, function: u8) -> Outcome {
+    let one = [0u32];
+    let no_such_known = [u32::MAX];
+    let order = [1];
+    let mut out = [0.0];
+    // SAFETY: each argument is valid for the call, or NULL or a pointer to live memory of the wrong kind, as the operation says; the exporter must detect those.
+    let (name, status) = unsafe {
+        match function {
+            0 => (
+                "fmi2GetDirectionalDerivative",
+                fmi2GetDirectionalDerivative(
+                    c,
+                    one.as_ptr(),
+                    1,
+                    no_such_known.as_ptr(),
+                    1,
+                    [1.0].as_ptr(),
+                    out.as_mut_ptr(),
+                ),
+            ),
+            1 => (
+                "fmi2SetRealInputDerivatives",
+                fmi2SetRealInputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr()),
+            ),
+            2 => (
+                "fmi2GetRealOutputDerivatives",
+                fmi2GetRealOutputDerivatives(c, one.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()),
+            ),
+            _ => ("fmi2CancelStep", fmi2CancelStep(c)),
+        }
     };
-    expect(world, Some(slot_index), function, status, want, log_start, op);
+    (name, status, fmi2Error)
 }
 
 /// After every call: each instance is in the predicted state and holds
