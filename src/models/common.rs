@@ -7,7 +7,6 @@ use crate::control::{self, ReferenceSample, SampleClock};
 use crate::physics::FlexibleJointParams;
 use flexjoint_dynamics::parameter::Parameter;
 use fmi_exporter::engine::snapshot;
-use fmi_exporter::variables::format_number;
 use fmi_exporter::{Interface, Model, ModelLogCategory, Values, Variable, VariableId};
 
 // Measured plant state: named like the plant's outputs so that connecting
@@ -228,14 +227,18 @@ impl<L: ControlLawFmu> SampledController<L> {
             let last = self.clock.instant(first_index + count.saturating_sub(1));
             self.note(|| {
                 let instants = if count > 1 {
-                    format!("samples at t = {} to {} ({count})", format_number(first), format_number(last))
+                    format!(
+                        "samples at t = {} to {} ({count})",
+                        number_text::compact(first),
+                        number_text::compact(last)
+                    )
                 } else {
-                    format!("sample at t = {}", format_number(first))
+                    format!("sample at t = {}", number_text::compact(first))
                 };
                 format!(
                     "{instants} taken for good from the inputs held over the step from t = {} to {}",
-                    format_number(time),
-                    format_number(end)
+                    number_text::compact(time),
+                    number_text::compact(end)
                 )
             });
         }
@@ -291,7 +294,7 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
             self.note(|| {
                 format!(
                     "sample at t = {} from {source} (a later set before the step takes it again)",
-                    format_number(time)
+                    number_text::compact(time)
                 )
             });
         }
@@ -309,7 +312,7 @@ impl<L: ControlLawFmu> Model for SampledController<L> {
             self.evaluate(values);
             self.clock.pass_instants_until(time);
             let source = if again { "the inputs set again at this event" } else { "the inputs at this event" };
-            self.note(|| format!("sample at t = {} (event mode) from {source}", format_number(time)));
+            self.note(|| format!("sample at t = {} (event mode) from {source}", number_text::compact(time)));
         }
         self.inputs_set_here = false;
         Some(self.clock.next_instant())

@@ -3,7 +3,7 @@
 
 use crate::fmi2::xml::{full_description, guid};
 use crate::model::ModelSpec;
-use crate::variables::{Type, Variable, format_number};
+use crate::variables::{Type, Variable};
 use std::fmt::Write;
 
 fn escape(text: &str) -> String {
@@ -19,7 +19,7 @@ fn variable_row(v: &Variable) -> [String; 9] {
         (None, _) if v.initial_value_from.is_some() => format!("from {}", v.initial_value_from.unwrap_or_default()),
         (None, _) => "computed".to_string(),
         (Some(s), Type::Boolean) => (if s != 0.0 { "true" } else { "false" }).to_string(),
-        (Some(s), _) => format_number(s),
+        (Some(s), _) => number_text::compact(s),
     };
     let range = v.range_text();
     [

@@ -22,7 +22,6 @@
 use crate::fmi2::xml::escape;
 use crate::model::ModelSpec;
 use crate::ssv;
-use crate::variables::format_number;
 use std::fmt::Write as _;
 
 /// The folder of the layered standard inside the FMU.
@@ -68,10 +67,10 @@ impl TimeSeries {
         }
         out.push('\n');
         for (time, row) in self.times.iter().zip(&self.rows) {
-            out.push_str(&format_number(*time));
+            out.push_str(&number_text::compact(*time));
             for value in row {
                 out.push(',');
-                out.push_str(&format_number(*value));
+                out.push_str(&number_text::compact(*value));
             }
             out.push('\n');
         }
@@ -233,9 +232,9 @@ pub fn experiments(spec: &ModelSpec, experiment: &Experiment) -> String {
          <TransientSimulation startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
         escape(experiment.name),
         escape(&experiment.description),
-        format_number(experiment.start_time),
-        format_number(experiment.stop_time),
-        format_number(experiment.step_size)
+        number_text::compact(experiment.start_time),
+        number_text::compact(experiment.stop_time),
+        number_text::compact(experiment.step_size)
     );
     if experiment.parameters.is_some() {
         let _ = writeln!(out, "        <Parameters source=\"{}\"/>", parameters_file(spec));
@@ -251,8 +250,8 @@ pub fn experiments(spec: &ModelSpec, experiment: &Experiment) -> String {
          <Comparison absoluteTolerance=\"{}\" relativeTolerance=\"{}\"/>\n                \
          </Annotation>\n            </Annotations>\n        </References>\n    </Experiment>\n</Experiments>",
         references_file(spec),
-        format_number(c.absolute),
-        format_number(c.relative)
+        number_text::compact(c.absolute),
+        number_text::compact(c.relative)
     );
     out
 }
@@ -287,12 +286,12 @@ pub fn documentation(spec: &ModelSpec, experiment: &Experiment) -> String {
          results do not depend on a solver tolerance.</p>\n</body>\n</html>\n",
         references_file(spec),
         escape(&experiment.description),
-        format_number(experiment.start_time),
-        format_number(experiment.stop_time),
-        format_number(experiment.step_size),
+        number_text::compact(experiment.start_time),
+        number_text::compact(experiment.stop_time),
+        number_text::compact(experiment.step_size),
         experiment.procedure_html,
-        format_number(c.absolute),
-        format_number(c.relative),
+        number_text::compact(c.absolute),
+        number_text::compact(c.relative),
     );
     out
 }

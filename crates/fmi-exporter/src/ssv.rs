@@ -9,7 +9,7 @@
 //! set can always be applied as it is.
 
 use crate::fmi2::xml::escape;
-use crate::variables::{Causality, Initial, Type, Variable, format_number};
+use crate::variables::{Causality, Initial, Type, Variable};
 use std::fmt::Write as _;
 
 /// The MIME type SSP gives SSV files (and FMI-LS-REF takes over).
@@ -55,7 +55,7 @@ impl ParameterSet {
 /// The value element of one parameter, `<ssv:Real value="50"/>` and the like.
 pub fn value_element(variable: &Variable, value: f64) -> String {
     let text = match variable.kind {
-        Type::Real => format_number(value),
+        Type::Real => number_text::compact(value),
         Type::Integer => format!("{}", value as i64),
         Type::Boolean => (if value != 0.0 { "true" } else { "false" }).to_string(),
     };

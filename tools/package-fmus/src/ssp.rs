@@ -24,7 +24,7 @@ use fmi_exporter::ModelSpec;
 use fmi_exporter::fmi2::xml::escape;
 use fmi_exporter::model::DefaultExperiment;
 use fmi_exporter::ssv;
-use fmi_exporter::variables::{Causality, Variable, format_number};
+use fmi_exporter::variables::{Causality, Variable};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -288,7 +288,7 @@ pub fn system_structure_description(system: &System) -> String {
          <oms:SimulationInformation>\n            <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{}\" \
          absoluteTolerance=\"{OMS_TOLERANCE}\" relativeTolerance=\"{OMS_TOLERANCE}\"/>\n          \
          </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>",
-        format_number(system.experiment.step_size)
+        number_text::compact(system.experiment.step_size)
     );
     out.push_str("  </ssd:System>\n");
 
@@ -325,9 +325,9 @@ pub fn system_structure_description(system: &System) -> String {
          <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm>\n          \
          <osp:FixedStepAlgorithm baseStepSize=\"{}\"/>\n        </osp:Algorithm>\n      </ssc:Annotation>\n    \
          </ssd:Annotations>\n  </ssd:DefaultExperiment>\n</ssd:SystemStructureDescription>\n",
-        format_number(e.start_time),
-        format_number(e.stop_time),
-        format_number(e.step_size)
+        number_text::compact(e.start_time),
+        number_text::compact(e.stop_time),
+        number_text::compact(e.step_size)
     );
     out
 }

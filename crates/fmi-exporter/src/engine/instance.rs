@@ -20,7 +20,7 @@ use super::status::Status;
 use crate::ValueReference;
 use crate::logging::{LogCategory, LogFilter};
 use crate::model::{Interface, Model, ModelSpec, Values};
-use crate::variables::{Causality, Initial, Type, Variability, Variable, format_number};
+use crate::variables::{Causality, Initial, Type, Variability, Variable};
 use std::ffi::{CString, c_char, c_void};
 
 mod fmu_state;
@@ -402,7 +402,7 @@ impl Instance {
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
         let function = Function::SetupExperiment;
         if !start_time.is_finite() {
-            return self.error(function, &format!("startTime {} is not finite", format_number(start_time)));
+            return self.error(function, &format!("startTime {} is not finite", number_text::compact(start_time)));
         }
         if let Some(stop) = stop_time
             && !(stop.is_finite() && stop >= start_time)
@@ -411,8 +411,8 @@ impl Instance {
                 function,
                 &format!(
                     "stopTime {} is not a finite time at or after startTime {}",
-                    format_number(stop),
-                    format_number(start_time)
+                    number_text::compact(stop),
+                    number_text::compact(start_time)
                 ),
             );
         }

@@ -246,12 +246,12 @@ pub(crate) unsafe fn get_directional_derivative(
             (
                 listed(vUnknown_ref, nUnknown, |v| v.to_string()),
                 listed(vKnown_ref, nKnown, |v| v.to_string()),
-                listed(dvKnown, nKnown, format_number),
+                listed(dvKnown, nKnown, number_text::compact),
             )
         };
         let derivatives = if status == Status::OK {
             // SAFETY: as above; on Status::OK the output array was written.
-            unsafe { listed(dvUnknown, nUnknown, format_number) }
+            unsafe { listed(dvUnknown, nUnknown, number_text::compact) }
         } else {
             "-".into()
         };

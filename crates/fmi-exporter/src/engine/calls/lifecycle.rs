@@ -86,9 +86,9 @@ pub(crate) unsafe fn setup_experiment(
     let arguments = |_| {
         format!(
             "toleranceDefined = {toleranceDefined}, tolerance = {}, startTime = {}, stopTimeDefined = {stopTimeDefined}, stopTime = {}",
-            format_number(tolerance),
-            format_number(startTime),
-            format_number(stopTime)
+            number_text::compact(tolerance),
+            number_text::compact(startTime),
+            number_text::compact(stopTime)
         )
     };
     boundary!(c, Function::SetupExperiment, arguments, |instance| {
@@ -153,8 +153,8 @@ pub(crate) unsafe fn do_step(
     let arguments = move |_| {
         format!(
             "currentCommunicationPoint = {}, communicationStepSize = {}, noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}",
-            format_number(currentCommunicationPoint),
-            format_number(communicationStepSize)
+            number_text::compact(currentCommunicationPoint),
+            number_text::compact(communicationStepSize)
         )
     };
     boundary!(c, Function::DoStep, arguments, |instance| {

@@ -33,7 +33,6 @@ mod prelude {
     };
     pub(super) use crate::engine::state::Function;
     pub(super) use crate::engine::status::Status;
-    pub(super) use crate::variables::format_number;
     pub(super) use std::ffi::{CStr, c_char, c_int, c_void};
     pub(super) use std::panic::{AssertUnwindSafe, catch_unwind};
     pub(super) use std::ptr;

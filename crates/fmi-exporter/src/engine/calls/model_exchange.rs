@@ -40,7 +40,7 @@ unsafe fn get_state_sized(
     let c = unsafe { Component::new(c) };
     let arguments = |status| {
         // SAFETY: after Status::OK, `data` holds `n` values written by the call.
-        let shown = if status == Status::OK { unsafe { listed(data, n, format_number) } } else { "-".into() };
+        let shown = if status == Status::OK { unsafe { listed(data, n, number_text::compact) } } else { "-".into() };
         format!("{name} -> {shown}, n = {n}")
     };
     call_with(c, function, arguments, |instance| {
@@ -80,7 +80,7 @@ pub(crate) unsafe fn new_discrete_states(c: *mut c_void, eventInfo: *mut EventIn
             "eventInfo -> newDiscreteStatesNeeded = {}, nextEventTimeDefined = {}, nextEventTime = {}",
             info.newDiscreteStatesNeeded,
             info.nextEventTimeDefined,
-            format_number(info.nextEventTime)
+            number_text::compact(info.nextEventTime)
         )
     };
     call_with(c, function, arguments, |instance| {
@@ -148,7 +148,8 @@ pub(crate) unsafe fn completed_integrator_step(
 /// The host's contract for `fmi2SetTime` (FMI 2.0).
 #[inline(always)]
 pub(crate) unsafe fn set_time(c: *mut c_void, time: f64) -> Status {
-    boundary!(c, Function::SetTime, |_| format!("time = {}", format_number(time)), |instance| instance.set_time(time))
+    boundary!(c, Function::SetTime, |_| format!("time = {}", number_text::compact(time)), |instance| instance
+        .set_time(time))
 }
 
 /// The work of `fmi2SetContinuousStates`, which FMI 3.0's function of the same meaning runs too.
@@ -161,7 +162,7 @@ pub(crate) unsafe fn set_continuous_states(c: *mut c_void, x: *const f64, nx: us
     // SAFETY: the host passes NULL or an instance fmi2Instantiate returned.
     let c = unsafe { Component::new(c) };
     // SAFETY: the standard makes `x` NULL or nx elements long.
-    let arguments = |_| format!("x = {}, nx = {nx}", unsafe { listed(x, nx, format_number) });
+    let arguments = |_| format!("x = {}, nx = {nx}", unsafe { listed(x, nx, number_text::compact) });
     call_with(c, function, arguments, |instance| {
         if let Err(status) = instance.check_state_count(function, nx) {
             return status;

@@ -1,7 +1,7 @@
 //! How the values of each type cross between the host's C arrays and the
 //! value store.
 
-use crate::variables::{Type, format_number};
+use crate::variables::Type;
 use std::ffi::c_int;
 
 /// How the values of one FMI type travel between the host's C arrays and
@@ -31,7 +31,7 @@ impl HostValue for RealValue {
         value
     }
     fn text(value: f64) -> String {
-        format_number(value)
+        number_text::compact(value)
     }
 }
 

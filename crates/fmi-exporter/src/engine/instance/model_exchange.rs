@@ -75,8 +75,10 @@ impl Instance {
     pub fn set_time(&mut self, time: f64) -> Status {
         let function = Function::SetTime;
         if !time.is_finite() {
-            return self
-                .error(function, &format!("time {} is not finite; the time was not changed", format_number(time)));
+            return self.error(
+                function,
+                &format!("time {} is not finite; the time was not changed", number_text::compact(time)),
+            );
         }
         if time != self.time {
             self.time = time;

@@ -59,7 +59,7 @@ impl Instance {
         if !(step > 0.0 && step.is_finite()) {
             return self.error(
                 function,
-                &format!("communicationStepSize {} must be positive and finite", format_number(step)),
+                &format!("communicationStepSize {} must be positive and finite", number_text::compact(step)),
             );
         }
         let end = current_communication_point + step;
@@ -71,8 +71,8 @@ impl Instance {
                     function,
                     &format!(
                         "currentCommunicationPoint {} is not the instance's time {}",
-                        format_number(current_communication_point),
-                        format_number(self.time)
+                        number_text::compact(current_communication_point),
+                        number_text::compact(self.time)
                     ),
                 )
             }
@@ -80,8 +80,8 @@ impl Instance {
                 function,
                 &format!(
                     "the step would end at {}, after the stopTime {} declared in {}",
-                    format_number(end),
-                    format_number(stop),
+                    number_text::compact(end),
+                    number_text::compact(stop),
                     self.function_name(Function::SetupExperiment)
                 ),
             ),
@@ -102,7 +102,8 @@ impl Instance {
     pub(super) fn discard_step(&mut self, from: f64, step: f64, reason: &str, model: ModelAfterDiscard) -> Status {
         self.computed.put_back(self.values.as_mut_slice());
         self.derivatives_changed();
-        let (from, step, kept) = (format_number(from), format_number(step), format_number(self.time));
+        let (from, step, kept) =
+            (number_text::compact(from), number_text::compact(step), number_text::compact(self.time));
         let [do_step, set_fmu_state, reset] =
             [Function::DoStep, Function::SetFMUstate, Function::Reset].map(|f| self.function_name(f));
         if self.standard.discarded_step_stays_in_step_mode {

@@ -178,16 +178,17 @@ impl Instance {
             .map(|v| (v.name, values[v.value_reference as usize]))
             .collect();
         let source = if inputs.is_empty() {
-            format!("at t = {} from the parameters", format_number(self.time))
+            format!("at t = {} from the parameters", number_text::compact(self.time))
         } else {
             inputs.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-            let listed: Vec<String> = inputs.iter().map(|(n, v)| format!("{n} = {}", format_number(*v))).collect();
+            let listed: Vec<String> =
+                inputs.iter().map(|(n, v)| format!("{n} = {}", number_text::compact(*v))).collect();
             format!("from the inputs {} (largest first)", listed.join(", "))
         };
         format!(
             "{name} cannot be computed {source}: it came out as {}; these values are beyond what the model \
              can compute, so set smaller ones",
-            format_number(values[vr as usize])
+            number_text::compact(values[vr as usize])
         )
     }
 
@@ -263,7 +264,7 @@ impl Instance {
             if !seed[i].is_finite() {
                 return self.error(
                     function,
-                    &format!("dvKnown[{i}] = {} (for {}) is not finite", format_number(seed[i]), variable.name),
+                    &format!("dvKnown[{i}] = {} (for {}) is not finite", number_text::compact(seed[i]), variable.name),
                 );
             }
         }
@@ -311,7 +312,7 @@ impl Instance {
                 &format!(
                     "the derivative of {name} came out as {}: the seeds or the current values are beyond what \
                      the model can differentiate",
-                    format_number(tangent[vr as usize])
+                    number_text::compact(tangent[vr as usize])
                 ),
             );
         }
