@@ -563,10 +563,11 @@ def science_alone(d: Data) -> str:
         timed = {key: d.c_host["controllers"][key]["plain_c"] for key, _ in LAWS}
         same = all(d.direct_loop[k]["final_q1"] == timed[k]["final_q1"] for k, _ in LAWS)
         text += (
-            f". Timed in a run of its own (best of {d.direct_loop['synergetic']['rounds']} rounds of "
-            f"{d.direct_loop['synergetic']['steps']:,} steps): "
+            f". Timed in a process of its own after the C host's (best of {d.direct_loop['synergetic']['rounds']} "
+            f"rounds of {d.direct_loop['synergetic']['steps']:,} steps): "
             + each(lambda k: f"{ns(d.direct_loop[k]['best_ns'])} ({d.direct_loop[k]['best_ns'] / timed[k]['best_ns']:.2f}×)")
-            + " against the C host's plain C best above, "
+            + " the C host's plain C best above, a ratio between two runs that this shared machine's speed moves "
+            "between them (the instruction counts are the figures that compare), "
             + ("with the same final q1 to the last bit" if same else "**with another final q1 than plain C's**")
         )
     models = counted["synergetic"]["gauss_seidel"]["per_step_by_part"]["models"]
@@ -822,7 +823,7 @@ def batches(d: Data) -> dict:
                      f"{full['workers']} workers).")
     before, after = b["machine"]["load_average_before"][0], b["machine"]["load_average_after"][0]
     lines.append(f"\nLoad average {before:.1f} before and {after:.1f} after. Reproduce: "
-                 "`scripts/robustness --no-build --bench`; the whole report, with the NumPy peer's batch size and "
+                 "`scripts/robustness --bench`; the whole report, with the NumPy peer's batch size and "
                  "where a run's time goes: [docs/robustness/benchmark.md](docs/robustness/benchmark.md).")
     return {"batches_section": "\n".join(lines)}
 
